@@ -8,6 +8,9 @@ echo "== Python environment of the sumo and highway-env backends (.venv)"
 scripts/setup-python.sh
 export OODWATCH_VENV="$PWD/.venv"
 
+echo "== import circles between source files"
+python3 scripts/module_cycles.py
+python3 -m unittest -q scripts/test_module_cycles.py
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy (warnings are errors)"

@@ -1,25 +1,27 @@
 //! `oodwatch`: the command-line program of the oodwatch testbed.
 //!
-//! Thin by design: it parses arguments, wires the library crates together and
-//! prints results. Every error is reported once, as one line on stderr, with a
+//! A thin shell by design: arguments → one validated `stack::RunConfig` → the
+//! `stack` pipeline (with every backend, the Python ones included, behind
+//! [`backends::AllBackends`]) → outputs (result files, CSVs, figures, batches, the
+//! reproduction's report, Rerun recordings). Every error is reported once, as one line on stderr, with a
 //! non-zero exit status.
 
 // Errors are reported, never `unwrap`ped (tests exempt, see `clippy.toml`).
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
+mod backends;
 mod batch;
 mod cli;
 mod cmd;
 mod model_arg;
 mod output;
 mod plots;
+mod recording;
 mod reproduce;
-mod rerun_recorder;
+mod result_file;
 mod run_output;
-mod sources;
 mod tables;
 mod tee;
-mod testbed;
 
 use std::process::ExitCode;
 

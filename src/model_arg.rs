@@ -1,11 +1,13 @@
 //! Parsing of model and law arguments (`normal:MEAN,SD`, `gmm:W,MEAN,SD;…`,
 //! `empirical:FILE`) and of files of numbers.
 
+use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use anyhow::{Context, bail};
 use detector::{Gmm, Kappa, Law, Pool};
+use sim::trajectories::CsvRecords;
 
 /// A model given on the command line, as a mixture (a Gaussian is one component).
 #[derive(Debug, Clone)]
@@ -84,25 +86,49 @@ impl FromStr for KappaArg {
 }
 
 /// Reads numbers from `path`: one per line (blank lines and `#` comments skipped),
-/// or, with `column`, the named column of a CSV file with a header line.
+/// or, with `column`, the named column of a CSV file with a header line (read with
+/// the `csv` crate, so fields may be quoted; blank lines and `#` comments skipped).
 pub fn read_numbers(path: &Path, column: Option<&str>) -> anyhow::Result<Vec<f64>> {
+    let values = match column {
+        None => read_lines(path)?,
+        Some(name) => read_column(path, name)?,
+    };
+    if values.is_empty() {
+        bail!("{}: no numbers found", path.display());
+    }
+    Ok(values)
+}
+
+/// The numbers of a file of one number per line.
+fn read_lines(path: &Path) -> anyhow::Result<Vec<f64>> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let index = match column {
-        None => None,
-        Some(name) => {
-            let Some((_, header)) = lines.next() else {
-                bail!(
-                    "{}: empty file, expected a CSV header with column '{name}'",
-                    path.display()
-                );
-            };
-            let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut values = Vec::new();
+    for (i, l) in text.lines().enumerate() {
+        let l = l.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        values.push(parse_number(path, i + 1, l)?);
+    }
+    Ok(values)
+}
+
+/// The numbers of column `name` of a CSV file with a header line.
+fn read_column(path: &Path, name: &str) -> anyhow::Result<Vec<f64>> {
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut records = CsvRecords::with_comments(BufReader::new(file), &path.display().to_string());
+    let mut index = None;
+    let mut values = Vec::new();
+    while let Some((line, record)) = records.next_record()? {
+        let first = record.get(0).unwrap_or_default().trim();
+        // Blank lines, and comments that do not start the line.
+        if (record.len() == 1 && first.is_empty()) || first.starts_with('#') {
+            continue;
+        }
+        let Some(i) = index else {
+            let columns: Vec<&str> = record.iter().map(str::trim).collect();
             let i = columns.iter().position(|c| *c == name).with_context(|| {
                 format!(
                     "{}: no column '{name}' in header ({})",
@@ -110,24 +136,27 @@ pub fn read_numbers(path: &Path, column: Option<&str>) -> anyhow::Result<Vec<f64
                     columns.join(", ")
                 )
             })?;
-            Some(i)
-        }
-    };
-    let mut values = Vec::new();
-    for (line, l) in lines {
-        let field = match index {
-            None => l,
-            Some(i) => l.split(',').nth(i).map(str::trim).with_context(|| {
-                format!("{}:{line}: fewer than {} fields", path.display(), i + 1)
-            })?,
+            index = Some(i);
+            continue;
         };
-        let v: f64 = field
-            .parse()
-            .map_err(|_| anyhow::anyhow!("{}:{line}: '{field}' is not a number", path.display()))?;
-        values.push(v);
+        let field = record
+            .get(i)
+            .map(str::trim)
+            .with_context(|| format!("{}:{line}: fewer than {} fields", path.display(), i + 1))?;
+        values.push(parse_number(path, line, field)?);
     }
-    if values.is_empty() {
-        bail!("{}: no numbers found", path.display());
+    if index.is_none() {
+        bail!(
+            "{}: empty file, expected a CSV header with column '{name}'",
+            path.display()
+        );
     }
     Ok(values)
+}
+
+/// `field`, on `line` of `path`, as a number.
+fn parse_number(path: &Path, line: usize, field: &str) -> anyhow::Result<f64> {
+    field
+        .parse()
+        .map_err(|_| anyhow::anyhow!("{}:{line}: '{field}' is not a number", path.display()))
 }

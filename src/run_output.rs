@@ -6,14 +6,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use scenarios::{EGO_ID, Scenario};
-use serde_json::json;
-use sim::experiment::ExperimentResult;
-use sim::record::{Event, Recorder};
 use sim::trajectories::TrajectoryWriter;
 use sim::{Frame, TrafficBackend};
+use stack::experiment::ExperimentResult;
+use stack::record::{Event, Recorder};
 
 use crate::plots::{self, HistogramFigure, StreamFigure, TrajectoryFigure};
-use crate::testbed::Prepared;
+use crate::result_file::{RESULT_FILE, ResultFile, SummaryFile, to_json};
+use stack::prepare::Prepared;
 
 /// Keeps the frames of the monitored run at the prediction frame rate, and its
 /// events.
@@ -40,63 +40,46 @@ impl Recorder for FrameKeeper {
 
 pub use crate::batch::write_atomic;
 
-/// The run's results as JSON (the stream is in its own CSV).
-pub fn results_json(result: &ExperimentResult, prepared: &Prepared) -> serde_json::Value {
-    let cal = &prepared.calibrated;
-    let mixture = |g: &detector::Gmm| {
-        g.components()
+/// The error stream as CSV: one row per scored prediction, every number as Rust
+/// prints it (shortest round trip).
+///
+/// # Errors
+/// None in practice: the CSV is written to memory.
+pub fn stream_csv(result: &ExperimentResult) -> anyhow::Result<Vec<u8>> {
+    let mut out = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = [
+        "frame",
+        "time_s",
+        "agent_id",
+        "made_frame",
+        "ade_m",
+        "fde_m",
+        "rmse_m",
+    ]
+    .map(str::to_owned)
+    .to_vec();
+    header.extend(
+        result
+            .detectors
             .iter()
-            .map(|c| json!({"weight": c.weight, "mean": c.gaussian.mean(), "sd": c.gaussian.sd()}))
-            .collect::<Vec<_>>()
-    };
-    json!({
-        "scenario": result.scenario,
-        "seed": result.seed,
-        "backend": result.backend,
-        "predictor": result.predictor,
-        "metric": result.metric,
-        "onset_s": result.onset_s,
-        "frame_step_s": result.frame_step_s,
-        "scoring_lag_frames": result.scoring_lag_frames,
-        "handover_detector": result.handover_detector,
-        "open_loop": result.open_loop,
-        "outcomes": result.outcomes,
-        "detectors": result.detectors,
-        "calibration": {
-            "pre_source": cal.sources.0,
-            "post_source": cal.sources.1,
-            "pre_pool": cal.calibration.pool_sizes.0,
-            "post_pool": cal.calibration.pool_sizes.1,
-            "pre_mixture": mixture(&cal.calibration.pre),
-            "post_mixture": mixture(&cal.calibration.post),
-            "detectors": cal.calibration.detectors.iter().map(|d| json!({
-                "detector": d.kind.name(),
-                "threshold": d.threshold,
-                "mtfa_frames": d.mtfa.mean,
-                "mtfa_stderr": d.mtfa.stderr,
-            })).collect::<Vec<_>>(),
-        },
-    })
-}
-
-/// The error stream as CSV: one row per scored prediction.
-pub fn stream_csv(result: &ExperimentResult) -> String {
-    let mut out = String::from("frame,time_s,agent_id,made_frame,ade_m,fde_m,rmse_m");
-    for d in &result.detectors {
-        out.push_str(&format!(",{}_statistic", d.detector));
-    }
-    out.push('\n');
+            .map(|d| format!("{}_statistic", d.detector)),
+    );
+    out.write_record(&header)?;
     for r in &result.stream {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{}",
-            r.frame, r.time_s, r.agent, r.made_frame, r.ade_m, r.fde_m, r.rmse_m
-        ));
-        for s in &r.statistics {
-            out.push_str(&format!(",{s}"));
-        }
-        out.push('\n');
+        let mut row = vec![
+            r.frame.to_string(),
+            r.time_s.to_string(),
+            r.agent.to_string(),
+            r.made_frame.to_string(),
+            r.ade_m.to_string(),
+            r.fde_m.to_string(),
+            r.rmse_m.to_string(),
+        ];
+        row.extend(r.statistics.iter().map(f64::to_string));
+        out.write_record(&row)?;
     }
-    out
+    out.into_inner()
+        .map_err(|e| anyhow::anyhow!("writing the error stream: {}", e.error()))
 }
 
 /// Writes everything of one run into `dir`; returns the files written.
@@ -125,57 +108,25 @@ pub fn write_run(
     files.push(csv_path);
 
     let stream_path = dir.join("stream.csv");
-    write_atomic(&stream_path, stream_csv(result).as_bytes())?;
+    write_atomic(&stream_path, &stream_csv(result)?)?;
     files.push(stream_path);
 
-    let results_path = dir.join("results.json");
+    let results_path = dir.join(RESULT_FILE);
     write_atomic(
         &results_path,
-        (serde_json::to_string_pretty(&results_json(result, prepared))? + "\n").as_bytes(),
+        to_json(&ResultFile::new(result, prepared))?.as_bytes(),
     )?;
     files.push(results_path);
 
-    let deviations: Vec<_> = scenario
-        .deviations()
+    let agents_seen = kept
+        .frames
         .iter()
-        .map(|d| {
-            json!({
-                "time_s": d.time_s,
-                "agent": d.agent,
-                "kind": d.kind.name(),
-                "executed_by": if d.kind.is_behavioural() { "world" } else { "monitor" },
-            })
-        })
-        .collect();
-    let summary = json!({
-        "scenario": scenario.name(),
-        "description": scenario.description(),
-        "backend": result.backend,
-        "seed": scenario.seed(),
-        "duration_s": scenario.duration_s(),
-        "step_s": scenario.step_s(),
-        "steps": scenario.steps(),
-        "frame_step_s": scenario.sampling().frame_step_s,
-        "frames": kept.frames.len(),
-        "history_frames": scenario.sampling().history_frames,
-        "future_frames": scenario.sampling().future_frames,
-        "agents_seen": kept.frames.iter().flat_map(|f| f.agents.iter().map(|a| a.id)).collect::<std::collections::BTreeSet<_>>().len(),
-        "ood_onset_s": scenario.ood_onset_s(),
-        "replay": scenario.replay().map(|r| json!({
-            "file": r.file.display().to_string(),
-            "format": r.format.name(),
-            "start_s": r.start_s,
-            "end_s": r.end_s,
-            "ego": r.ego,
-        })),
-        "deviations": deviations,
-        "files": { "trajectories": "trajectories.csv", "stream": "stream.csv", "results": "results.json" },
-    });
+        .flat_map(|f| f.agents.iter().map(|a| a.id))
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    let summary = SummaryFile::new(scenario, result.backend, kept.frames.len(), agents_seen);
     let summary_path = dir.join("summary.json");
-    write_atomic(
-        &summary_path,
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
+    write_atomic(&summary_path, to_json(&summary)?.as_bytes())?;
     files.push(summary_path);
 
     if with_plots {
@@ -260,7 +211,7 @@ fn write_plots(
                 "{} errors: `{}` (ID) and `{}` after onset (OOD)",
                 result.metric, pools.sources.0, pools.sources.1
             ),
-            metric: result.metric.to_owned(),
+            metric: result.metric.to_string(),
             pre: (pools.pre_values.clone(), cal.pre.clone()),
             post: (pools.post_values.clone(), cal.post.clone()),
         },
@@ -272,10 +223,7 @@ fn write_plots(
 /// over its threshold, with the onset and the handover alarm.
 pub fn stream_figure(result: &ExperimentResult, title: String) -> anyhow::Result<StreamFigure> {
     let alarm_s = result.handover().and_then(|d| d.alarm_s);
-    let metric: predict::Metric = result
-        .metric
-        .parse()
-        .map_err(|e| anyhow::anyhow!("the result's metric `{}`: {e}", result.metric))?;
+    let metric = result.metric;
     let errors = result
         .stream
         .iter()
@@ -297,7 +245,7 @@ pub fn stream_figure(result: &ExperimentResult, title: String) -> anyhow::Result
         .map(|(i, d)| {
             let b = d.threshold.max(1e-12);
             (
-                d.detector.to_owned(),
+                d.detector.to_string(),
                 result
                     .stream
                     .iter()
@@ -308,7 +256,7 @@ pub fn stream_figure(result: &ExperimentResult, title: String) -> anyhow::Result
         .collect();
     Ok(StreamFigure {
         title,
-        metric: result.metric.to_owned(),
+        metric: result.metric.to_string(),
         errors,
         statistics,
         onset_s: result.onset_s,

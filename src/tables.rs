@@ -1,6 +1,6 @@
 //! Plain-text tables of run results.
 
-use sim::experiment::ExperimentResult;
+use stack::experiment::ExperimentResult;
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".to_owned(), |x| format!("{x:.digits$}"))

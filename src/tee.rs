@@ -1,10 +1,10 @@
 //! `Tee`: one recorder that hands everything to several (the CSV frame keeper and
 //! the Rerun recorder of one run, say).
 
-use sim::closed_loop::Control;
-use sim::monitor::MonitorStep;
-use sim::record::{Event, Recorder, RunInfo};
 use sim::{AgentId, Frame, Size};
+use stack::closed_loop::Control;
+use stack::monitor::MonitorStep;
+use stack::record::{Event, Recorder, RunInfo};
 
 /// A recorder that hands everything to several others.
 pub struct Tee<'r>(pub Vec<&'r mut dyn Recorder>);

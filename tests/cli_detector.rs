@@ -324,7 +324,7 @@ fn bad_input_gives_one_clear_line_and_a_non_zero_exit() {
             "--detector",
             "cusum",
         ],
-        "unknown detector 'cusum'",
+        "invalid value 'cusum' for '--detector",
     );
     fails_with(
         &[

@@ -165,7 +165,7 @@ fn run_records_the_documented_entities_on_one_timeline() {
 
     // The events: onset and attack at 25 s, and the handover if the monitor alarmed.
     let results: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
     let alarmed = !results["outcomes"][0]["alarm_s"].is_null();
     assert!(alarmed, "the attack is large enough to alarm: {results}");
     for marker in ["ood_onset", "deviation", "alarm", "human_in_control"] {

@@ -99,13 +99,13 @@ fn run_replays_an_ngsim_file_open_loop_and_refuses_a_simulator() {
     for f in [
         "trajectories.csv",
         "stream.csv",
-        "results.json",
+        "result.json",
         "summary.json",
         "stream.png",
     ] {
         assert!(out_dir.join(f).is_file(), "{f}");
     }
-    let results = json(&out_dir.join("results.json"));
+    let results = json(&out_dir.join("result.json"));
     assert_eq!(results["backend"], "replay");
     assert_eq!(results["open_loop"], true);
     assert_eq!(results["outcomes"].as_array().unwrap().len(), 0);
@@ -216,7 +216,7 @@ fn a_false_alarm_study_needs_an_in_distribution_reference() {
     assert!(err.contains("--id-scenario"), "{err}");
     args.extend(["--id-scenario", reference.to_str().unwrap(), "--no-plots"]);
     let out = ok(&oodwatch(&args));
-    let results = json(&out_dir.join("results.json"));
+    let results = json(&out_dir.join("result.json"));
     assert_eq!(results["onset_s"], serde_json::Value::Null);
     assert_eq!(results["calibration"]["pre_source"], "reference");
     // No onset: every alarm is a false one.

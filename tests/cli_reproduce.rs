@@ -126,7 +126,7 @@ fn reproduce_refuses_bad_settings_with_one_line() {
     let o_str = out.to_str().unwrap();
     for (args, needle) in [
         (vec!["--ood", "straight-id"], "has no OOD onset"),
-        (vec!["--predictors", "lstm"], "unknown predictor 'lstm'"),
+        (vec!["--predictors", "lstm"], "invalid value 'lstm'"),
         (vec!["--backends", "carla"], "carla"),
         (vec!["--mtfa", "3"], "--mtfa must be at least 10"),
         (
@@ -142,7 +142,13 @@ fn reproduce_refuses_bad_settings_with_one_line() {
         all.extend(args);
         let o = oodwatch(&all);
         let stderr = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{all:?}: {stderr}");
+        // A value clap refuses is a usage error (2); the others fail the command (1).
+        let usage = stderr.contains("invalid value");
+        assert_eq!(
+            o.status.code(),
+            Some(if usage { 2 } else { 1 }),
+            "{all:?}: {stderr}"
+        );
         assert!(
             stderr.starts_with("error: ") && stderr.contains(needle),
             "{all:?}: {stderr}"

@@ -48,7 +48,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     for f in [
         "trajectories.csv",
         "stream.csv",
-        "results.json",
+        "result.json",
         "summary.json",
     ] {
         assert!(run.join(f).is_file(), "{f}");
@@ -66,7 +66,8 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
         }
     }
     let results: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("results.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
+    assert_eq!(results["schema_version"], 1);
     assert_eq!(results["metric"], "fde");
     assert_eq!(results["predictor"], "ridge");
     assert_eq!(results["outcomes"].as_array().unwrap().len(), 3);
@@ -86,7 +87,7 @@ fn run_refuses_bad_stacks_with_one_line() {
         ),
         (
             vec!["run", "straight-id", "--out", out, "--predictor", "lstm"],
-            "unknown predictor 'lstm'",
+            "invalid value 'lstm' for '--predictor",
         ),
         (
             vec![
@@ -103,7 +104,7 @@ fn run_refuses_bad_stacks_with_one_line() {
         ),
         (
             vec!["run", "straight-id", "--out", out, "--metric", "mse"],
-            "unknown metric",
+            "invalid value 'mse' for '--metric",
         ),
         (
             vec![
@@ -332,7 +333,7 @@ fn demo_trains_runs_three_situations_and_prints_its_table() {
         "straight-perturbed",
     ] {
         assert!(out.contains(name), "{out}");
-        assert!(d.join(name).join("results.json").is_file());
+        assert!(d.join(name).join("result.json").is_file());
         assert!(d.join(name).join("stream.png").is_file());
     }
     assert!(d.join("ridge.json").is_file());

@@ -26,8 +26,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for name in &names {
         let scenario = scenarios::resolve(name)?;
         let mut backends: Vec<Box<dyn TrafficBackend>> = vec![Box::new(NativeBackend::new())];
-        for b in bridge::BACKENDS {
-            backends.push(bridge::backend_by_name(b)?);
+        for &b in bridge::BACKENDS {
+            backends.push(bridge::backend(b)?);
         }
         for backend in &mut backends {
             let started = Instant::now();

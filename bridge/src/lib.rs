@@ -1,13 +1,17 @@
 //! Traffic backends over Python, through pyo3.
 //!
 //! **For:** the [`SumoBackend`] (libsumo) and the [`HighwayEnvBackend`]
-//! (gymnasium), both implementing `sim`'s `TrafficBackend` and chosen by name with
-//! [`backend_by_name`]; finding the pinned Python environment (a venv made by
+//! (gymnasium), both implementing `sim`'s `TrafficBackend` and chosen by kind with
+//! [`backend()`]; finding the pinned Python environment (a venv made by
 //! `scripts/setup-python.sh` from `python/requirements.txt`, see [`mod@env`]), starting
 //! the embedded interpreter with that environment's packages, reporting what is
 //! installed ([`doctor`]), and turning Python exceptions into typed Rust errors
 //! ([`BridgeError`], [`PythonError`], with the traceback text). All Python
 //! knowledge of the project lives here.
+//!
+//! Errors cross the backend seam typed: a backend's `sim::BackendError::External`
+//! has a one-line message and keeps the [`BridgeError`] as its source, so the
+//! Python exception and its traceback stay reachable ([`PythonError::find`]).
 //!
 //! **Not for:** the native simulator, prediction or detection, which are the same
 //! code for every backend.
@@ -48,7 +52,6 @@ pub mod doctor;
 pub mod env;
 mod error;
 mod highway;
-mod options;
 mod plan;
 pub mod python;
 mod sumo;
@@ -58,25 +61,29 @@ pub use error::{BridgeError, PythonError};
 pub use highway::HighwayEnvBackend;
 pub use sumo::SumoBackend;
 
-use sim::TrafficBackend;
+use sim::{BackendError, BackendKind, TrafficBackend};
 
-/// The names [`backend_by_name`] knows.
-pub const BACKENDS: &[&str] = &["sumo", "highway-env"];
+/// The backends the bridge runs.
+pub const BACKENDS: &[BackendKind] = &[BackendKind::Sumo, BackendKind::HighwayEnv];
 
-/// A backend by its command-line name (`sumo`, `highway-env`), checked to be
-/// installed.
+/// A fresh backend of `kind` (`sumo` or `highway-env`), checked to be installed.
 ///
 /// # Errors
 ///
-/// [`BridgeError::UnknownBackend`] for other names; [`BridgeError::Missing`] when
-/// the environment or a package the backend needs is not installed.
-pub fn backend_by_name(name: &str) -> Result<Box<dyn TrafficBackend + Send>, BridgeError> {
-    match name {
-        "sumo" => Ok(Box::new(SumoBackend::new()?)),
-        "highway-env" => Ok(Box::new(HighwayEnvBackend::new()?)),
-        _ => Err(BridgeError::UnknownBackend {
-            name: name.to_owned(),
-            known: BACKENDS.join(", "),
-        }),
+/// [`BackendError::External`] whose source is the [`BridgeError`]:
+/// [`BridgeError::Missing`] when the environment or a package the backend needs is
+/// not installed (the error names the backend), [`BridgeError::NotPython`] for a
+/// backend that is not one of [`BACKENDS`].
+pub fn backend(kind: BackendKind) -> Result<Box<dyn TrafficBackend + Send>, BackendError> {
+    match kind {
+        BackendKind::Sumo => Ok(Box::new(
+            SumoBackend::new().map_err(|e| e.into_backend(sumo::NAME))?,
+        )),
+        BackendKind::HighwayEnv => Ok(Box::new(
+            HighwayEnvBackend::new().map_err(|e| e.into_backend(highway::NAME))?,
+        )),
+        BackendKind::Native | BackendKind::Replay => {
+            Err(BridgeError::NotPython { kind }.into_backend("bridge"))
+        }
     }
 }

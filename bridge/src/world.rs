@@ -157,7 +157,7 @@ impl Active {
 
     /// Whether it has run its duration.
     pub(crate) fn finished(&self) -> bool {
-        self.elapsed_s >= self.duration_s - 1e-9
+        scenarios::time::reached(self.elapsed_s, self.duration_s)
     }
 }
 

@@ -1,5 +1,6 @@
-//! Python exceptions become typed errors with their traceback; a failing run ends
-//! with an error and leaves the backend usable for the next run.
+//! Python exceptions become typed errors with their traceback (one-line messages,
+//! the traceback reachable through the error's source); a failing run ends with an
+//! error and leaves the backend usable for the next run.
 
 mod common;
 
@@ -8,6 +9,7 @@ use common::*;
 use pyo3::prelude::*;
 use scenarios::{Deviation, DeviationKind};
 use sim::{BackendError, TrafficBackend};
+use std::error::Error;
 
 #[test]
 fn a_python_exception_keeps_its_type_message_and_traceback() {
@@ -19,21 +21,30 @@ fn a_python_exception_keeps_its_type_message_and_traceback() {
         let e = module.getattr("outer").unwrap().call0().unwrap_err();
         PythonError::from_pyerr(py, &e, "probe.outer")
     });
-    assert_eq!(err.exception, "KeyError");
-    assert_eq!(err.message, "'vanished'");
+    assert_eq!(err.exception(), "KeyError");
+    assert_eq!(err.message(), "'vanished'");
+    assert_eq!(err.context(), "probe.outer");
+    let traceback = err.traceback().expect("a traceback");
     assert!(
-        err.traceback
-            .starts_with("Traceback (most recent call last):"),
-        "{}",
-        err.traceback
+        traceback.starts_with("Traceback (most recent call last):"),
+        "{traceback}"
     );
-    assert!(err.traceback.contains("in inner"), "{}", err.traceback);
-    let text = BridgeError::from(err).to_string();
-    assert!(
-        text.starts_with("Python error in probe.outer: KeyError: 'vanished'"),
-        "{text}"
+    assert!(traceback.contains("in inner"), "{traceback}");
+    assert!(traceback.contains("probe.py"), "{traceback}");
+    // The message is one line, without the traceback.
+    let text = BridgeError::from(err.clone()).to_string();
+    assert_eq!(text, "Python error in probe.outer: KeyError: 'vanished'");
+    // Across the backend seam: one line, and the exception reachable as the source.
+    let backend = BridgeError::from(err.clone()).into_backend("sumo");
+    assert_eq!(backend.to_string(), "the sumo backend failed");
+    let source = backend.source().expect("a source");
+    assert_eq!(
+        source
+            .downcast_ref::<BridgeError>()
+            .and_then(BridgeError::python),
+        Some(&err)
     );
-    assert!(text.contains("probe.py"), "{text}");
+    assert_eq!(PythonError::find(&backend), Some(&err));
 }
 
 #[test]
@@ -63,8 +74,29 @@ fn a_failed_run_ends_with_an_error_and_the_next_run_is_unaffected() {
 
     let after = run(&mut b, &scenario, 3.0, |_, _| {});
     assert_eq!(before.frames, after.frames);
+    let Err(unknown) = bridge::backend(sim::BackendKind::Native) else {
+        panic!("native is not a Python backend");
+    };
+    assert!(
+        matches!(
+            unknown,
+            BackendError::External {
+                backend: "bridge",
+                ..
+            }
+        ),
+        "{unknown:?}"
+    );
+    assert_eq!(
+        format!("{unknown}: {}", unknown.source().expect("a source")),
+        "the bridge backend failed: `native` is not a Python backend; the bridge runs sumo \
+         and highway-env"
+    );
     assert!(matches!(
-        bridge::backend_by_name("carla"),
-        Err(BridgeError::UnknownBackend { .. })
+        unknown
+            .source()
+            .and_then(|s| s.downcast_ref::<BridgeError>()),
+        Some(BridgeError::NotPython { .. })
     ));
+    assert_eq!(PythonError::find(&unknown), None);
 }

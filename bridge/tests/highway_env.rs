@@ -50,8 +50,5 @@ fn intersection_ood_turns_and_its_forecast_errors_exceed_straight_id() {
 fn straight_to_intersection_is_refused_with_the_reason() {
     let mut b = backend();
     let err = b.reset(&builtin("highway-to-intersection")).unwrap_err();
-    assert!(
-        err.to_string().contains("straight-to-intersection"),
-        "{err}"
-    );
+    assert!(chain(&err).contains("straight-to-intersection"), "{err}");
 }

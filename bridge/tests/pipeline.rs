@@ -3,14 +3,14 @@
 
 use detector::{DetectorKind, DetectorOptions, McOptions};
 use predict::{ConstantVelocity, KinematicLimits, Metric, Search};
-use sim::calibration::{CalibrationSpec, Pools, calibrate_detectors, collect_pools};
-use sim::closed_loop::{Handover, LoopConfig};
-use sim::experiment::{ExperimentConfig, run_experiment};
-use sim::monitor::{MonitorConfig, Watch};
-use sim::record::MemoryRecorder;
-use sim::{BackendError, TrafficBackend};
+use sim::{BackendKind, TrafficBackend};
+use stack::calibration::{CalibrationSpec, Pools, calibrate_detectors, collect_pools};
+use stack::closed_loop::{Handover, LoopConfig};
+use stack::experiment::{ExperimentConfig, run_experiment};
+use stack::monitor::{MonitorConfig, Watch};
+use stack::record::MemoryRecorder;
 
-fn pipeline(backend: &'static str, scenario: &str) {
+fn pipeline(backend: BackendKind, scenario: &str) {
     let id = scenarios::builtin("straight-id").unwrap().load().unwrap();
     let ood = scenarios::builtin(scenario).unwrap().load().unwrap();
     let s = ood.sampling();
@@ -24,7 +24,7 @@ fn pipeline(backend: &'static str, scenario: &str) {
             perturbations: Vec::new(),
             settle_s: 10.0,
         };
-        let mut world = bridge::backend_by_name(backend).unwrap();
+        let mut world = bridge::backend(backend).unwrap();
         collect_pools(world.as_mut(), sc, [1], &cv, &config).unwrap()
     };
     let (pre, post) = (pools_of(&id), pools_of(&ood));
@@ -67,14 +67,7 @@ fn pipeline(backend: &'static str, scenario: &str) {
         perturbation_search: Search::Gradient { steps: 4 },
         settle_s: 10.0,
     };
-    let mut make = || {
-        bridge::backend_by_name(backend)
-            .map(|b| b as Box<dyn TrafficBackend>)
-            .map_err(|e| BackendError::External {
-                backend,
-                message: e.to_string(),
-            })
-    };
+    let mut make = || bridge::backend(backend).map(|b| b as Box<dyn TrafficBackend>);
     let mut recorder = MemoryRecorder::default();
     let (result, world) =
         run_experiment(&mut make, &ood, &cv, &calibration, &config, &mut recorder).unwrap();
@@ -88,7 +81,7 @@ fn pipeline(backend: &'static str, scenario: &str) {
         !road.is_empty() && road.iter().all(|l| l.len() >= 2),
         "{backend}: lane lines for the recording"
     );
-    assert_eq!(world.name(), backend);
+    assert_eq!(world.kind(), backend);
     assert_eq!(result.backend, backend);
     let policies: Vec<Handover> = result.outcomes.iter().map(|o| o.handover).collect();
     assert_eq!(
@@ -112,10 +105,10 @@ fn pipeline(backend: &'static str, scenario: &str) {
 
 #[test]
 fn the_full_pipeline_runs_on_sumo() {
-    pipeline("sumo", "intersection-ood");
+    pipeline(BackendKind::Sumo, "intersection-ood");
 }
 
 #[test]
 fn the_full_pipeline_runs_on_highway_env() {
-    pipeline("highway-env", "intersection-ood");
+    pipeline(BackendKind::HighwayEnv, "intersection-ood");
 }

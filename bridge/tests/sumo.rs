@@ -62,7 +62,7 @@ fn a_second_backend_in_the_same_thread_takes_the_simulation_over() {
     first.step().unwrap();
     let mut second = backend();
     let alone = run(&mut second, &scenario, 2.0, |_, _| {});
-    let err = first.step().unwrap_err().to_string();
+    let err = chain(&first.step().unwrap_err());
     assert!(err.contains("another SUMO backend"), "{err}");
     assert!(first.lane_name(first.frame().agents[0].lane).is_some());
     drop(first);

@@ -1,77 +1,7 @@
 //! One enum over every detector, and a builder from the paper's inputs.
 
-use std::fmt;
-use std::str::FromStr;
-
+use crate::kind::DetectorKind;
 use crate::{AlarmRule, ChiSquare, Cusum, Detector, DetectorError, Gmm, Kappa, Step, ZScore};
-
-/// The detectors by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum DetectorKind {
-    /// CUSUM Mix.
-    Mix,
-    /// CUSUM Sinmix.
-    Sinmix,
-    /// CUSUM Single.
-    Single,
-    /// Robust minimum-shift CUSUM.
-    Robust,
-    /// Moving-window Z-score.
-    ZScore,
-    /// Moving-window Chi-square.
-    ChiSquare,
-}
-
-impl DetectorKind {
-    /// Every kind, in the paper's order.
-    pub const ALL: [Self; 6] = [
-        Self::Mix,
-        Self::Sinmix,
-        Self::Single,
-        Self::Robust,
-        Self::ZScore,
-        Self::ChiSquare,
-    ];
-
-    /// The stable name (also what [`FromStr`] accepts).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Mix => "mix",
-            Self::Sinmix => "sinmix",
-            Self::Single => "single",
-            Self::Robust => "robust",
-            Self::ZScore => "zscore",
-            Self::ChiSquare => "chisquare",
-        }
-    }
-
-    /// Whether this is one of the CUSUM variants (a log-likelihood-ratio detector).
-    pub fn is_cusum(self) -> bool {
-        !matches!(self, Self::ZScore | Self::ChiSquare)
-    }
-}
-
-impl fmt::Display for DetectorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// An unknown detector name.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown detector '{0}': expected one of mix, sinmix, single, robust, zscore, chisquare")]
-pub struct UnknownDetector(pub String);
-
-impl FromStr for DetectorKind {
-    type Err = UnknownDetector;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| UnknownDetector(s.to_owned()))
-    }
-}
 
 /// Settings that only some detectors use.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,8 +87,8 @@ impl Detector for AnyDetector {
         }
     }
 
-    fn name(&self) -> &'static str {
-        self.inner().name()
+    fn kind(&self) -> DetectorKind {
+        self.inner().kind()
     }
 
     fn statistic(&self) -> f64 {

@@ -121,8 +121,8 @@ impl Detector for ChiSquare {
         self.skipped = 0;
     }
 
-    fn name(&self) -> &'static str {
-        "chisquare"
+    fn kind(&self) -> crate::DetectorKind {
+        crate::DetectorKind::ChiSquare
     }
 
     fn statistic(&self) -> f64 {

@@ -28,14 +28,19 @@ pub enum Variant {
 }
 
 impl Variant {
+    /// The detector kind of this variant.
+    pub fn kind(self) -> crate::DetectorKind {
+        match self {
+            Self::Mix => crate::DetectorKind::Mix,
+            Self::Sinmix => crate::DetectorKind::Sinmix,
+            Self::Single => crate::DetectorKind::Single,
+            Self::Robust => crate::DetectorKind::Robust,
+        }
+    }
+
     /// The variant's stable name.
     pub fn name(self) -> &'static str {
-        match self {
-            Self::Mix => "mix",
-            Self::Sinmix => "sinmix",
-            Self::Single => "single",
-            Self::Robust => "robust",
-        }
+        self.kind().name()
     }
 }
 
@@ -276,8 +281,8 @@ impl Detector for Cusum {
         self.skipped = 0;
     }
 
-    fn name(&self) -> &'static str {
-        self.variant.name()
+    fn kind(&self) -> crate::DetectorKind {
+        self.variant.kind()
     }
 
     fn statistic(&self) -> f64 {

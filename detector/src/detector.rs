@@ -45,8 +45,13 @@ pub trait Detector {
     /// Returns to the initial state (statistic at its reset value, windows empty,
     /// skip count zero).
     fn reset(&mut self);
-    /// A short stable name: `mix`, `sinmix`, `single`, `robust`, `zscore`, `chisquare`.
-    fn name(&self) -> &'static str;
+    /// The detector's kind: its identity.
+    fn kind(&self) -> crate::DetectorKind;
+    /// A short stable name: `mix`, `sinmix`, `single`, `robust`, `zscore`,
+    /// `chisquare` (the kind's name).
+    fn name(&self) -> &'static str {
+        self.kind().name()
+    }
     /// The current statistic.
     fn statistic(&self) -> f64;
     /// The alarm threshold b.

@@ -12,6 +12,10 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::{FitError, Gaussian, Gmm, ModelError};
 
+/// A component whose responsibilities sum to less than this share of the data has
+/// emptied; it restarts with this weight.
+const EMPTIED_WEIGHT: f64 = 1e-9;
+
 /// Settings of an EM fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitOptions {
@@ -324,9 +328,9 @@ fn m_step(data: &[f64], resp: &[f64], stats: &DataStats, floor: f64, p: &mut Par
             nk += r;
             sum += r * x;
         }
-        if nk < 1e-9 * n {
+        if nk < EMPTIED_WEIGHT * n {
             // An emptied component restarts broad, at the data mean, with a tiny weight.
-            p.weight[j] = 1e-9;
+            p.weight[j] = EMPTIED_WEIGHT;
             p.mean[j] = stats.mean;
             p.variance[j] = stats.variance;
             continue;

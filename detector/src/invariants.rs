@@ -17,7 +17,7 @@ pub fn check_detector<D: Detector + Clone>(detector: &D, observations: &[f64]) {
     let mut d = detector.clone();
     d.reset();
     let initial = (d.statistic(), d.skipped(), d.alarmed());
-    let nonnegative = matches!(d.name(), "mix" | "sinmix" | "single" | "robust");
+    let nonnegative = d.kind().is_cusum();
     let mut first = Vec::with_capacity(observations.len());
     for (i, &x) in observations.iter().enumerate() {
         let before = d.statistic();

@@ -8,8 +8,8 @@
 //! **For:** anything that turns a stream of `f64` into "has it changed yet?", with
 //! numbers you can defend.
 //!
-//! **Not for:** traffic, predictors or prediction errors; `sim` produces the error
-//! streams and feeds them here. This crate never sees a vehicle.
+//! **Not for:** traffic, predictors or prediction errors; the `stack` crate's monitor
+//! produces the error streams and feeds them here. This crate never sees a vehicle.
 //!
 //! A key design decision: a detector's statistic never depends on its threshold
 //! (the alarm is a comparison made after the update). Calibration exploits this: one
@@ -46,6 +46,7 @@ mod evaluate;
 mod fit;
 mod gaussian;
 mod gmm;
+mod kind;
 mod law;
 mod markov;
 mod moments;
@@ -56,7 +57,7 @@ mod zscore;
 pub mod invariants;
 pub mod spec;
 
-pub use any::{AnyDetector, DetectorKind, DetectorOptions, UnknownDetector};
+pub use any::{AnyDetector, DetectorOptions};
 pub use blocks::{BlockCursor, BlockPool};
 pub use chisquare::ChiSquare;
 pub use cusum::{Cusum, Kappa, LogLikelihoodRatio, MixtureTerms, Variant};
@@ -68,6 +69,7 @@ pub use evaluate::{
 pub use fit::{Fit, FitOptions, Selection, fit_gmm, parameter_count, select_k};
 pub use gaussian::{Gaussian, MIN_RELATIVE_SD};
 pub use gmm::{Component, Gmm, WEIGHT_SUM_TOLERANCE};
+pub use kind::{DetectorKind, UnknownDetector};
 pub use law::{Law, Pool};
 pub use markov::{cusum_arl, gaussian_llr_increment};
 pub use moments::{

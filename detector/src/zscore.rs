@@ -123,8 +123,8 @@ impl Detector for ZScore {
         self.since_refresh = 0;
     }
 
-    fn name(&self) -> &'static str {
-        "zscore"
+    fn kind(&self) -> crate::DetectorKind {
+        crate::DetectorKind::ZScore
     }
 
     fn statistic(&self) -> f64 {

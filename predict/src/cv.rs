@@ -30,8 +30,8 @@ impl ConstantVelocity {
 }
 
 impl Predictor for ConstantVelocity {
-    fn name(&self) -> &'static str {
-        "cv"
+    fn kind(&self) -> crate::PredictorKind {
+        crate::PredictorKind::Cv
     }
 
     fn history_len(&self) -> usize {

@@ -325,8 +325,8 @@ fn sigmoid(x: f64) -> f64 {
 }
 
 impl Predictor for Gru {
-    fn name(&self) -> &'static str {
-        "gru"
+    fn kind(&self) -> crate::PredictorKind {
+        crate::PredictorKind::Gru
     }
 
     fn history_len(&self) -> usize {

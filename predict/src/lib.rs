@@ -8,8 +8,8 @@
 //! physically plausible.
 //!
 //! **Not for:** traffic or time. A predictor sees positions sampled at a fixed frame
-//! step and nothing else; `sim` decides what is observed when, keeps the monitor
-//! causal and feeds the errors to `detector`.
+//! step and nothing else; the `stack` crate's monitor decides what is observed
+//! when, keeps the scoring causal and feeds the errors to `detector`.
 //!
 //! Learned predictors work in the agent-centred [`LocalFrame`] (origin at the last
 //! observed position, x along the direction of travel), so a model trained on one
@@ -36,6 +36,7 @@ mod cv;
 mod dataset;
 mod error;
 mod gru;
+mod kind;
 mod metrics;
 mod model_file;
 mod perturb;
@@ -47,6 +48,7 @@ pub use cv::ConstantVelocity;
 pub use dataset::{Dataset, Sample};
 pub use error::PredictError;
 pub use gru::{Gru, GruOptions, GruTraining};
+pub use kind::{PredictorKind, UnknownPredictor};
 pub use metrics::{Errors, Metric, UnknownMetric};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION, SavedModel};
 pub use perturb::{

@@ -11,8 +11,11 @@ use std::str::FromStr;
 
 use crate::Point;
 
-/// One of the three error metrics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// One of the three error metrics. Serialised (and, with the `clap` feature,
+/// parsed as a flag value) by its [`name`](Self::name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum), value(rename_all = "lower"))]
 pub enum Metric {
     /// Average displacement error.
     Ade,
@@ -74,7 +77,7 @@ impl Metric {
 
 impl fmt::Display for Metric {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 

@@ -1,12 +1,17 @@
 //! The `Predictor` trait.
 
-use crate::{Point, PredictError};
+use crate::{Point, PredictError, PredictorKind};
 
 /// A trajectory predictor: the `L_I` observed positions of one agent (oldest first,
 /// one per frame step) in, its `L_O` next positions out.
 pub trait Predictor: Send + Sync {
-    /// Short stable name: `cv`, `ridge`, `gru`.
-    fn name(&self) -> &'static str;
+    /// The predictor's kind: its identity.
+    fn kind(&self) -> PredictorKind;
+
+    /// Short stable name: `cv`, `ridge`, `gru` (the kind's name).
+    fn name(&self) -> &'static str {
+        self.kind().name()
+    }
 
     /// `L_I`, the number of observed frames the predictor takes.
     fn history_len(&self) -> usize;

@@ -110,8 +110,8 @@ fn features(frame: &LocalFrame, history: &[Point], x: &mut [f64]) {
 }
 
 impl Predictor for Ridge {
-    fn name(&self) -> &'static str {
-        "ridge"
+    fn kind(&self) -> crate::PredictorKind {
+        crate::PredictorKind::Ridge
     }
 
     fn history_len(&self) -> usize {

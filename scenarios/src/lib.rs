@@ -5,8 +5,10 @@
 //! ground-truth onset of out-of-distribution driving; and the built-in scenario
 //! library shipped as `.toml` files inside this crate ([`BUILTINS`]).
 //!
-//! **Not for:** simulating traffic (that is `sim` and `bridge`) or detecting
-//! anything (that is `detector`). This crate knows nothing of how a scenario is run.
+//! **Not for:** simulating traffic (that is `sim` and `bridge`), running the stack
+//! under test (`stack`) or detecting anything (`detector`). This crate knows nothing
+//! of how a scenario is run; it does own the comparison of simulated times
+//! ([`time`]), which every crate that steps a scenario shares.
 //!
 //! A key design decision is *parse, then validate*: serde reads the text into the
 //! plain [`spec::ScenarioSpec`] (unknown fields and wrong types fail there, with the
@@ -18,6 +20,12 @@
 //! A scenario's traffic is either simulated ([`Scenario::simulated`]: road,
 //! traffic, ego and placed agents) or replayed from a file of recorded trajectories
 //! ([`Scenario::replay`]: the `[replay]` table, with no road or agents of its own).
+//!
+//! Options for specific backends are tables like any other ([`Scenario::backends`]):
+//! `[backend.native]` (no options yet), `[backend.sumo]` (`step_length_s`, which
+//! must equal `scenario.step_s`, and `junction`, see [`SumoJunction`]) and
+//! `[backend.highway_env]` (`env`, see [`HighwayEnvId`]). They are checked whichever
+//! backend runs, so a misspelt or unknown key fails validation, not a run.
 //!
 //! Agent ids: the ego is [`EGO_ID`] (0); placed agents (`[[agents]]`) carry their
 //! ids (from 1); background vehicles are numbered after the largest placed id. A
@@ -49,15 +57,17 @@ mod load;
 mod locate;
 mod scenario;
 pub mod spec;
+pub mod time;
 mod validate;
 mod validate_agents;
+mod validate_backend;
 mod validate_replay;
 
 pub use error::{Invalid, ScenarioError};
 pub use library::{BUILTINS, Builtin, builtin, resolve};
 pub use scenario::{
-    Arm, BackendOptions, Deviation, DeviationKind, DriverParams, EGO_ID, Ego, IntersectionRoad,
-    Monitor, Normal, PlacedAgent, Placement, Preset, Range, Replay, ReplayFormat, Road, Sampling,
-    Scenario, Side, Simulated, Source, StraightRoad, StraightToIntersection, Traffic, Turn,
-    TurnRatios,
+    Arm, BackendOptions, Deviation, DeviationKind, DriverParams, EGO_ID, Ego, HighwayEnvId,
+    HighwayEnvOptions, IntersectionRoad, Monitor, NativeOptions, Normal, PlacedAgent, Placement,
+    Preset, Range, Replay, ReplayFormat, Road, Sampling, Scenario, Side, Simulated, Source,
+    StraightRoad, StraightToIntersection, SumoJunction, SumoOptions, Traffic, Turn, TurnRatios,
 };

@@ -5,10 +5,10 @@ use std::path::Path;
 
 use crate::error::{Invalid, ScenarioError};
 use crate::locate::Locator;
-use crate::scenario::{BackendOptions, Scenario, Simulated, Source};
+use crate::scenario::{Scenario, Simulated, Source};
 use crate::spec::{ScenarioSpec, TrafficSpec};
 use crate::validate_agents::Cast;
-use crate::{validate, validate_agents, validate_replay};
+use crate::{validate, validate_agents, validate_backend, validate_replay};
 
 /// A table that a simulated scenario must have.
 fn required_table<'a, T>(field: &str, table: &'a Option<T>, what: &str) -> Result<&'a T, Invalid> {
@@ -80,11 +80,7 @@ impl Scenario {
         let monitor = validate_agents::monitor(&spec.monitor, cast)?;
         let deviations = validate_agents::deviations(&spec.deviations, cast, duration_s)?;
         let ood_onset_s = validate_agents::ood_onset(spec.ood.onset_s, duration_s)?;
-        let backends = BackendOptions {
-            native: spec.backend.native,
-            sumo: spec.backend.sumo,
-            highway_env: spec.backend.highway_env,
-        };
+        let backends = validate_backend::backends(&spec.backend, step_s, &source)?;
         Ok(Scenario {
             name: spec.scenario.name,
             description: spec.scenario.description,

@@ -56,7 +56,7 @@ impl Scenario {
     }
     /// Number of simulation steps in the run (the duration rounded down to steps).
     pub fn steps(&self) -> u64 {
-        (self.duration_s / self.step_s + 1e-9).floor() as u64
+        crate::time::whole_steps(self.duration_s, self.step_s)
     }
     /// Prediction sampling.
     pub fn sampling(&self) -> &Sampling {
@@ -96,7 +96,8 @@ impl Scenario {
     pub fn ood_onset_s(&self) -> Option<f64> {
         self.ood_onset_s
     }
-    /// Backend-specific option tables.
+    /// Options for specific backends (`[backend.native]`, `[backend.sumo]`,
+    /// `[backend.highway_env]`), validated.
     pub fn backends(&self) -> &BackendOptions {
         &self.backends
     }
@@ -579,15 +580,129 @@ pub struct Deviation {
     pub kind: DeviationKind,
 }
 
-/// Backend-specific option tables, carried as written.
+/// Options for specific backends, from the `[backend.*]` tables; an absent table
+/// gives its backend's defaults. Every table is validated whichever backend runs.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BackendOptions {
     /// `[backend.native]`.
-    pub native: Option<toml::Table>,
+    pub native: NativeOptions,
     /// `[backend.sumo]`.
-    pub sumo: Option<toml::Table>,
+    pub sumo: SumoOptions,
     /// `[backend.highway_env]`.
-    pub highway_env: Option<toml::Table>,
+    pub highway_env: HighwayEnvOptions,
+}
+
+/// `[backend.native]`: the native simulator takes no options yet.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct NativeOptions {}
+
+/// `[backend.sumo]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SumoOptions {
+    /// `step_length_s` as written, if given; validation checked that it equals
+    /// [`Scenario::step_s`], the step SUMO runs at (`--step-length`).
+    pub step_length_s: Option<f64>,
+    /// Junction control at the intersection centre.
+    pub junction: SumoJunction,
+}
+
+/// Junction control at the intersection centre of a SUMO network (netconvert's
+/// node `type`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SumoJunction {
+    /// Priority roads: the west–east road has right of way (the default).
+    #[default]
+    Priority,
+    /// A traffic light.
+    TrafficLight,
+    /// Right before left.
+    RightBeforeLeft,
+    /// An all-way stop.
+    AllwayStop,
+}
+
+impl SumoJunction {
+    /// All junction types.
+    pub const ALL: [SumoJunction; 4] = [
+        SumoJunction::Priority,
+        SumoJunction::TrafficLight,
+        SumoJunction::RightBeforeLeft,
+        SumoJunction::AllwayStop,
+    ];
+
+    /// Name as written in scenario files, which is SUMO's node type.
+    pub fn name(self) -> &'static str {
+        match self {
+            SumoJunction::Priority => "priority",
+            SumoJunction::TrafficLight => "traffic_light",
+            SumoJunction::RightBeforeLeft => "right_before_left",
+            SumoJunction::AllwayStop => "allway_stop",
+        }
+    }
+}
+
+/// `[backend.highway_env]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HighwayEnvOptions {
+    /// The gymnasium environment; `None` for the layout's default
+    /// ([`HighwayEnvId::default_for`]). Validation checked that it is of the road's
+    /// family ([`HighwayEnvId::family_for`]) when the road has one.
+    pub env: Option<HighwayEnvId>,
+}
+
+/// A highway-env environment the backend can configure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum HighwayEnvId {
+    /// `highway-v0`, for straight roads (their default).
+    HighwayV0,
+    /// `highway-fast-v0`, for straight roads.
+    HighwayFastV0,
+    /// `intersection-v2`, for intersections (their default).
+    IntersectionV2,
+    /// `intersection-v1`, for intersections.
+    IntersectionV1,
+    /// `intersection-v0`, for intersections.
+    IntersectionV0,
+}
+
+impl HighwayEnvId {
+    /// All environments, the straight-road family first, each family's default first.
+    pub const ALL: [HighwayEnvId; 5] = [
+        HighwayEnvId::HighwayV0,
+        HighwayEnvId::HighwayFastV0,
+        HighwayEnvId::IntersectionV2,
+        HighwayEnvId::IntersectionV1,
+        HighwayEnvId::IntersectionV0,
+    ];
+
+    /// The gymnasium id, as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            HighwayEnvId::HighwayV0 => "highway-v0",
+            HighwayEnvId::HighwayFastV0 => "highway-fast-v0",
+            HighwayEnvId::IntersectionV2 => "intersection-v2",
+            HighwayEnvId::IntersectionV1 => "intersection-v1",
+            HighwayEnvId::IntersectionV0 => "intersection-v0",
+        }
+    }
+
+    /// The environments that can run `road`: the highway family on a straight road,
+    /// the intersection family at an intersection, none on a straight road into an
+    /// intersection (highway-env has no such environment).
+    pub fn family_for(road: &Road) -> &'static [HighwayEnvId] {
+        match road {
+            Road::Straight(_) => &Self::ALL[..2],
+            Road::Intersection(_) => &Self::ALL[2..],
+            Road::StraightToIntersection(_) => &[],
+        }
+    }
+
+    /// The environment used for `road` when `env` is not given: the first of its
+    /// family.
+    pub fn default_for(road: &Road) -> Option<HighwayEnvId> {
+        Self::family_for(road).first().copied()
+    }
 }
 
 impl fmt::Display for Scenario {

@@ -280,14 +280,43 @@ pub struct OodSpec {
     pub onset_s: Option<f64>,
 }
 
-/// `[backend.*]`: free-form tables, one per backend.
+/// `[backend.*]`: options for specific backends, one table per backend. A backend
+/// ignores the tables of the others; every table is checked whichever backend runs.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BackendSpec {
     /// `[backend.native]`.
-    pub native: Option<toml::Table>,
+    pub native: Option<NativeSpec>,
     /// `[backend.sumo]`.
-    pub sumo: Option<toml::Table>,
+    pub sumo: Option<SumoSpec>,
     /// `[backend.highway_env]`.
-    pub highway_env: Option<toml::Table>,
+    pub highway_env: Option<HighwayEnvSpec>,
+}
+
+/// `[backend.native]`: the native simulator takes no options yet; the table may be
+/// given, empty.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NativeSpec {}
+
+/// `[backend.sumo]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SumoSpec {
+    /// SUMO's `--step-length`; SUMO always steps by `scenario.step_s`, so when given
+    /// it must equal that.
+    pub step_length_s: Option<f64>,
+    /// Junction control at the intersection centre: `priority` (default),
+    /// `traffic_light`, `right_before_left` or `allway_stop`.
+    pub junction: Option<String>,
+}
+
+/// `[backend.highway_env]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HighwayEnvSpec {
+    /// The gymnasium environment id: `highway-v0` (default) or `highway-fast-v0`
+    /// on straight roads, `intersection-v2` (default), `intersection-v1` or
+    /// `intersection-v0` at intersections.
+    pub env: Option<String>,
 }

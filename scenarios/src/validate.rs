@@ -120,7 +120,7 @@ pub(crate) fn sampling(
     }
     let window_s = (history + future) as f64 * frame_step_s;
     // A span given by two recording times may fall short of the window by rounding.
-    if duration_s < window_s - 1e-9 {
+    if !crate::time::reached(duration_s, window_s) {
         return Err(Invalid::new(
             duration_field,
             format!(

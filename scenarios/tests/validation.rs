@@ -1,6 +1,8 @@
 //! Each kind of bad input gives an error naming the file, the line and the field.
 
-use scenarios::{BUILTINS, Scenario, ScenarioError, builtin};
+use scenarios::{
+    BUILTINS, BackendOptions, HighwayEnvId, Scenario, ScenarioError, SumoJunction, builtin,
+};
 
 /// A small valid scenario; every case below edits one line of it.
 const BASE: &str = r#"[scenario]
@@ -366,19 +368,209 @@ fn every_builtin_is_valid_and_named_after_itself() {
 }
 
 #[test]
-fn backend_tables_are_carried() {
+fn backend_tables_are_typed() {
     let s = builtin("straight-id").unwrap().load().unwrap();
-    let sumo = s.backends().sumo.as_ref().expect("sumo table");
-    assert_eq!(
-        sumo.get("step_length_s").and_then(|v| v.as_float()),
-        Some(0.1)
+    let b = s.backends();
+    assert_eq!(b.sumo.step_length_s, Some(0.1));
+    assert_eq!(b.sumo.junction, SumoJunction::Priority);
+    assert_eq!(b.highway_env.env, Some(HighwayEnvId::HighwayV0));
+    let text = format!(
+        "{BASE}\n[backend.native]\n\n[backend.sumo]\njunction = \"traffic_light\"\n\n\
+         [backend.highway_env]\nenv = \"highway-fast-v0\"\n"
     );
-    assert!(s.backends().highway_env.is_some());
+    let s = Scenario::from_toml_str(&text, "case.toml").unwrap();
+    assert_eq!(s.backends().sumo.junction, SumoJunction::TrafficLight);
+    assert_eq!(s.backends().sumo.step_length_s, None);
+    assert_eq!(
+        s.backends().highway_env.env,
+        Some(HighwayEnvId::HighwayFastV0)
+    );
+    // Absent tables give the defaults.
+    let s = Scenario::from_toml_str(BASE, "case.toml").unwrap();
+    assert_eq!(s.backends(), &BackendOptions::default());
+    assert_eq!(
+        HighwayEnvId::default_for(&s.simulated().unwrap().road),
+        Some(HighwayEnvId::HighwayV0)
+    );
+}
+
+#[test]
+fn unknown_backend() {
     fails(
         &format!("{BASE}\n[backend.carla]\nx = 1\n"),
         "carla",
         "backend.carla",
         "unknown field",
+    );
+}
+
+#[test]
+fn misspelt_key_in_backend_sumo() {
+    fails(
+        &format!("{BASE}\n[backend.sumo]\nstep_lenght_s = 0.1\n"),
+        "step_lenght_s",
+        "backend.sumo.step_lenght_s",
+        "unknown field `step_lenght_s`, expected `step_length_s` or `junction`",
+    );
+}
+
+#[test]
+fn unknown_key_appended_at_the_end_in_a_backend_table() {
+    // The last table of the file is a backend table: a key appended at the end of
+    // the file lands in it.
+    let text =
+        format!("{BASE}\n[backend.highway_env]\nenv = \"highway-v0\"\nvehicles_count = 50\n");
+    fails(
+        &text,
+        "vehicles_count",
+        "backend.highway_env.vehicles_count",
+        "unknown field `vehicles_count`, expected `env`",
+    );
+    let builtin_text = format!(
+        "{}\nlanes_count = 3\n",
+        builtin("straight-id").unwrap().toml
+    );
+    fails(
+        &builtin_text,
+        "lanes_count",
+        "backend.highway_env.lanes_count",
+        "unknown field",
+    );
+}
+
+#[test]
+fn the_native_backend_takes_no_options() {
+    fails(
+        &format!("{BASE}\n[backend.native]\nthreads = 2\n"),
+        "threads",
+        "backend.native.threads",
+        "unknown field `threads`, there are no fields",
+    );
+}
+
+#[test]
+fn wrong_type_in_a_backend_table() {
+    fails(
+        &format!("{BASE}\n[backend.sumo]\nstep_length_s = \"fast\"\n"),
+        "\"fast\"",
+        "backend.sumo.step_length_s",
+        "invalid type",
+    );
+    fails(
+        &format!("{BASE}\n[backend.highway_env]\nenv = 2\n"),
+        "env = 2",
+        "backend.highway_env.env",
+        "invalid type",
+    );
+    // A backend's table must be a table.
+    fails(
+        &format!("{BASE}\n[backend]\nsumo = 1\n"),
+        "sumo = 1",
+        "backend.sumo",
+        "invalid type",
+    );
+}
+
+#[test]
+fn sumo_step_that_differs_from_the_scenario_step() {
+    fails(
+        &format!("{BASE}\n[backend.sumo]\nstep_length_s = 0.2\n"),
+        "step_length_s",
+        "backend.sumo.step_length_s",
+        "must equal scenario.step_s (0.1 s)",
+    );
+    // An integer is a number.
+    let text = with("step_s = 0.1", "step_s = 1").replace(
+        "preset = \"ngsim\"",
+        "preset = \"ngsim\"\nframe_step_s = 1.0",
+    );
+    let s = Scenario::from_toml_str(
+        &format!("{text}\n[backend.sumo]\nstep_length_s = 1\n"),
+        "case.toml",
+    )
+    .unwrap();
+    assert_eq!(s.backends().sumo.step_length_s, Some(1.0));
+}
+
+#[test]
+fn unknown_sumo_junction() {
+    fails(
+        &format!("{BASE}\n[backend.sumo]\njunction = \"roundabout\"\n"),
+        "roundabout",
+        "backend.sumo.junction",
+        "unknown value `roundabout`, expected one of `priority`, `traffic_light`, \
+         `right_before_left`, `allway_stop`",
+    );
+}
+
+#[test]
+fn highway_env_of_another_layout_or_unknown() {
+    fails(
+        &format!("{BASE}\n[backend.highway_env]\nenv = \"intersection-v2\"\n"),
+        "intersection-v2",
+        "backend.highway_env.env",
+        "`intersection-v2` does not run layout `straight`; use one of `highway-v0`, `highway-fast-v0`",
+    );
+    fails(
+        &format!("{BASE}\n[backend.highway_env]\nenv = \"racetrack-v0\"\n"),
+        "racetrack-v0",
+        "backend.highway_env.env",
+        "unknown value `racetrack-v0`",
+    );
+    let intersection = builtin("intersection-ood").unwrap().toml;
+    let text = format!("{intersection}\n[backend.highway_env]\nenv = \"highway-v0\"\n");
+    fails(
+        &text,
+        "highway-v0",
+        "backend.highway_env.env",
+        "use one of `intersection-v2`, `intersection-v1`, `intersection-v0`",
+    );
+    let text = format!("{intersection}\n[backend.highway_env]\nenv = \"intersection-v1\"\n");
+    let s = Scenario::from_toml_str(&text, "case.toml").unwrap();
+    assert_eq!(
+        s.backends().highway_env.env,
+        Some(HighwayEnvId::IntersectionV1)
+    );
+}
+
+/// Every table of the format, `[[array]]` elements and inline tables included,
+/// refuses a key it does not know, naming file, line and field.
+#[test]
+fn every_table_refuses_an_unknown_key() {
+    let full = format!(
+        "{}\n[traffic.driver]\npoliteness = 0.3\n\n[ood]\nonset_s = 31.0\n\n\
+         [backend.native]\n\n[backend.sumo]\njunction = \"priority\"\n\n\
+         [backend.highway_env]\nenv = \"highway-v0\"\n",
+        with(
+            "vehicles = 10",
+            "vehicles = 10\ndesired_speed_mps = { mean = 20.0, std = 1.0 }"
+        )
+    );
+    Scenario::from_toml_str(&full, "full.toml").unwrap();
+    let headers: Vec<(usize, String)> = full
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.starts_with('['))
+        .map(|(i, l)| (i, l.trim_matches(['[', ']']).to_owned()))
+        .collect();
+    assert_eq!(headers.len(), 13, "{headers:?}");
+    for (i, table) in headers {
+        let mut lines: Vec<&str> = full.lines().collect();
+        lines.insert(i + 1, "not_a_key = 1");
+        let text = lines.join("\n");
+        let field = match table.as_str() {
+            "agents" => "agents[0].not_a_key".to_owned(),
+            "deviations" => "deviations[0].not_a_key".to_owned(),
+            t => format!("{t}.not_a_key"),
+        };
+        fails(&text, "not_a_key", &field, "unknown field `not_a_key`");
+    }
+    let inline = full.replace("std = 1.0 }", "std = 1.0, median = 20.0 }");
+    fails(
+        &inline,
+        "median",
+        "traffic.desired_speed_mps.median",
+        "unknown field `median`",
     );
 }
 

@@ -6,6 +6,11 @@ use scenarios::{Deviation, Scenario, Simulated};
 
 use crate::frame::{AgentId, Frame, LaneId, Size};
 use crate::geometry::Vec2;
+use crate::replay::error::ReplayError;
+
+/// The error of an external simulator, kept whole as the source of
+/// [`BackendError::External`].
+pub type ExternalError = Box<dyn std::error::Error + Send + Sync + 'static>;
 
 /// What the ego vehicle is told to do; it holds until replaced.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,21 +63,36 @@ pub enum BackendError {
         /// Why.
         reason: String,
     },
-    /// An error inside an external simulator.
-    #[error("{backend}: {message}")]
+    /// An error inside an external simulator, or of starting one. The message
+    /// names the backend; the simulator's error is kept whole as the
+    /// [`source`](std::error::Error::source) (for the Python backends a
+    /// `bridge::BridgeError`, whose Python exception keeps its traceback), so an
+    /// error chain reads `the sumo backend failed: Python error in …`.
+    #[error("the {backend} backend failed")]
     External {
-        /// The backend.
+        /// The backend (`sumo`, `highway-env`; `bridge` when no backend was chosen).
         backend: &'static str,
-        /// What it reported.
-        message: String,
+        /// The simulator's error.
+        source: ExternalError,
     },
     /// A recording to replay could not be read or does not fit the scenario.
     #[error(transparent)]
-    Recording(Box<crate::replay::ReplayError>),
+    Recording(Box<ReplayError>),
 }
 
-impl From<crate::replay::ReplayError> for BackendError {
-    fn from(e: crate::replay::ReplayError) -> Self {
+impl BackendError {
+    /// An [`External`](BackendError::External) error of `backend`, from any error
+    /// (or a message: `String` and `&str` convert too).
+    pub fn external(backend: &'static str, source: impl Into<ExternalError>) -> Self {
+        BackendError::External {
+            backend,
+            source: source.into(),
+        }
+    }
+}
+
+impl From<ReplayError> for BackendError {
+    fn from(e: ReplayError) -> Self {
         BackendError::Recording(Box::new(e))
     }
 }
@@ -108,8 +128,13 @@ pub fn simulated<'a>(
 /// - the ego has id [`scenarios::EGO_ID`] and is present from the reset on (a
 ///   replay without `replay.ego` has no ego, and a recorded ego may leave).
 pub trait TrafficBackend {
-    /// Short name: `native`, `sumo`, `highway-env`, `replay`.
-    fn name(&self) -> &'static str;
+    /// Which backend this is: its identity.
+    fn kind(&self) -> crate::BackendKind;
+
+    /// Short name: `native`, `sumo`, `highway-env`, `replay` (the kind's name).
+    fn name(&self) -> &'static str {
+        self.kind().name()
+    }
 
     /// Builds the world of `scenario` at time 0.
     ///

@@ -1,4 +1,4 @@
-//! The traffic world and the automated-driving stack under test.
+//! The traffic world: everything that makes the traffic a predictor is watched on.
 //!
 //! **For:** road geometry ([`geometry`], [`network`]), vehicle models (IDM car
 //! following and MOBIL lane changes in [`idm`], right of way at intersections), the
@@ -6,11 +6,12 @@
 //! [`ReplayBackend`] of recorded trajectories ([`replay`]), the
 //! [`Frame`] / [`AgentState`] data every later stage consumes, running a scenario
 //! to the end ([`run()`]) and the trajectory CSV format ([`trajectories`]).
-//! Predictors, the monitor, the closed loop and the `Recorder` trait come in later
-//! work items and build on these.
 //!
-//! **Not for:** Python (SUMO and highway-env live in `bridge`, behind the same
-//! trait), statistics (`detector`) or the command line (the `oodwatch` binary).
+//! **Not for:** the driving stack under test — predictions, the monitor, the
+//! closed loop with handover and calibration live in `stack`, which builds on this
+//! crate; this crate knows nothing of predictors or detectors. Nor Python (SUMO and
+//! highway-env live in `bridge`, behind the same trait), nor the command line (the
+//! `oodwatch` binary).
 //!
 //! A key design decision: the [`TrafficBackend`] trait speaks only of scenarios,
 //! steps, ego commands, deviations and frames. Lanes appear in frames as opaque
@@ -37,26 +38,20 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
 pub mod backend;
-pub mod calibration;
-pub mod closed_loop;
-pub mod experiment;
 pub mod frame;
 pub mod geometry;
 pub mod idm;
 pub mod junction;
-pub mod monitor;
+mod kind;
 mod native;
 pub mod network;
-pub mod open_loop;
-pub mod record;
 pub mod replay;
 pub mod run;
-pub mod samples;
 pub mod trajectories;
-mod world_report;
 
 pub use backend::{BackendError, EgoCommand, TrafficBackend};
 pub use frame::{AgentId, AgentState, Frame, LaneId, Size};
-pub use native::{NativeBackend, NativeStats};
+pub use kind::{BackendKind, UnknownBackend};
+pub use native::{NativeBackend, NativeStats, scenario_lane_lines};
 pub use replay::ReplayBackend;
 pub use run::{RunError, RunSummary, run};

@@ -66,12 +66,12 @@ pub enum RunError<E: std::error::Error + 'static> {
 
 /// The simulation step at which each of `scenario`'s deviations starts: the first
 /// at or after its time, in the scenario's order.
-pub(crate) fn deviation_steps(scenario: &Scenario) -> Vec<u64> {
+pub fn deviation_steps(scenario: &Scenario) -> Vec<u64> {
     let step_s = scenario.step_s();
     scenario
         .deviations()
         .iter()
-        .map(|d| (d.time_s / step_s - 1e-9).ceil().max(0.0) as u64)
+        .map(|d| scenarios::time::first_step_at(d.time_s, step_s))
         .collect()
 }
 

@@ -11,17 +11,17 @@ use std::sync::{Mutex, PoisonError};
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use serde_json::json;
-use sim::experiment::ExperimentConfig;
-use sim::record::NullRecorder;
+use stack::experiment::ExperimentConfig;
+use stack::prepare::{Prepared, prepare, run_one};
+use stack::record::{NullRecorder, Recorder};
 
-pub use spec::BatchSpec;
+pub use spec::{BatchSpec, predictor_label};
 
-use crate::cmd::experiment_args::StackArgs;
-use crate::rerun_recorder::{Destination, recording};
-use crate::run_output::results_json;
-use crate::testbed::{self, Prepared};
+use crate::backends::AllBackends;
+use crate::recording::recording;
+use crate::result_file::{RESULT_FILE, ResultFile, to_json};
 pub use atomic::write_atomic;
+use rerun_recorder::Destination;
 
 /// The Rerun recording of a run, in its folder (with `--record`).
 pub const RECORDING: &str = "recording.rrd";
@@ -52,30 +52,11 @@ pub struct BatchReport {
     pub summary_error: Option<String>,
 }
 
-fn stack_for(spec: &BatchSpec, predictor: &spec::PredictorEntry) -> StackArgs {
-    StackArgs {
-        backend: spec.backend.clone(),
-        id_scenario: spec.id_scenario.clone(),
-        ood_scenario: spec.ood_scenario.clone(),
-        predictor: predictor.name.clone(),
-        model: predictor.model.clone(),
-        detectors: spec.detectors.clone(),
-        metric: spec.metric,
-        handover: spec.handover[0],
-        mtfa_hours: spec.mtfa_hours,
-        mtfa_frames: None,
-        takeover_s: spec.takeover_s,
-        trials: spec.trials,
-        calibration_runs: spec.calibration_runs,
-        window: 30,
-    }
-}
-
 /// The folder of one run's files.
 fn run_dir(out: &Path, spec: &BatchSpec, scenario_names: &[String], k: &RunKey) -> PathBuf {
     out.join("runs")
         .join(&scenario_names[k.scenario])
-        .join(spec.predictors[k.predictor].label())
+        .join(predictor_label(&spec.predictors[k.predictor]))
         .join(spec.handover[k.handover].name())
         .join(format!("seed-{}", k.seed))
 }
@@ -102,10 +83,8 @@ pub fn run_batch(
     let mut keys = Vec::new();
     for (scenario, s) in scenarios.iter().enumerate() {
         // A replay is the same recording whatever the seed: one run, the first seed.
-        let seeds = match s.replay() {
-            Some(_) => &spec.seeds[..1],
-            None => &spec.seeds[..],
-        };
+        let runs = stack::sources::distinct_runs(s, spec.seeds.len() as u64);
+        let seeds = &spec.seeds[..usize::try_from(runs).unwrap_or(spec.seeds.len())];
         for predictor in 0..spec.predictors.len() {
             for handover in 0..spec.handover.len() {
                 for &seed in seeds {
@@ -126,7 +105,7 @@ pub fn run_batch(
         );
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let done = |k: &RunKey| run_dir(out, spec, &names, k).join("result.json").is_file();
+    let done = |k: &RunKey| run_dir(out, spec, &names, k).join(RESULT_FILE).is_file();
     let todo: Vec<RunKey> = keys.iter().filter(|k| !done(k)).cloned().collect();
     let skipped = keys.len() - todo.len();
 
@@ -146,13 +125,14 @@ pub fn run_batch(
         let prepared: Vec<((usize, usize), Result<Prepared, String>)> = groups
             .par_iter()
             .map(|&(s, p)| {
-                let stack = stack_for(spec, &spec.predictors[p]);
-                let r = testbed::prepare(&stack, &scenarios[s])
+                let r = spec
+                    .config(p, 0)
+                    .and_then(|config| prepare(&AllBackends, &config, &scenarios[s]))
                     .with_context(|| {
                         format!(
                             "calibrating for `{}` with {}",
                             names[s],
-                            spec.predictors[p].label()
+                            predictor_label(&spec.predictors[p])
                         )
                     })
                     .map_err(|e| format!("{e:#}"));
@@ -241,23 +221,22 @@ fn run_and_write(
     let dir = run_dir(out, spec, names, k);
     let destination = record.then(|| Destination::File(dir.join(RECORDING)));
     let ((result, _), _) = recording(destination.as_ref(), seeded.name(), |rerun| {
-        let recorder: &mut dyn sim::record::Recorder = match rerun {
+        let recorder: &mut dyn Recorder = match rerun {
             Some(r) => r,
             None => &mut NullRecorder,
         };
-        testbed::run_one(prepared, &experiment, &seeded, recorder)
+        run_one(&AllBackends, prepared, &experiment, &seeded, recorder)
     })?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut value = results_json(&result, prepared);
-    value["predictor_label"] = json!(spec.predictors[k.predictor].label());
-    value["duration_s"] = json!(seeded.duration_s());
+    let file = ResultFile {
+        predictor_label: Some(predictor_label(&spec.predictors[k.predictor])),
+        duration_s: Some(seeded.duration_s()),
+        ..ResultFile::new(&result, prepared)
+    };
     // result.json is written last: its presence marks the run finished.
     write_atomic(
         &dir.join("stream.csv"),
-        crate::run_output::stream_csv(&result).as_bytes(),
+        &crate::run_output::stream_csv(&result)?,
     )?;
-    write_atomic(
-        &dir.join("result.json"),
-        (serde_json::to_string_pretty(&value)? + "\n").as_bytes(),
-    )
+    write_atomic(&dir.join(RESULT_FILE), to_json(&file)?.as_bytes())
 }

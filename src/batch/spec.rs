@@ -1,12 +1,16 @@
 //! The batch file: which scenarios, seeds, predictors and handover detectors to
-//! cross, and the settings every run shares.
+//! cross, and the run settings every run shares.
+//!
+//! Besides `scenarios`, `seeds`, `predictors` and `handover`, the `[batch]` table
+//! takes every field of the stack's run configuration ([`RunOptions`]) under the
+//! same name, with the same defaults: what a run can set, a batch can.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context;
 use detector::DetectorKind;
-use predict::Metric;
 use serde::Deserialize;
+use stack::{PredictorSpec, RunConfig, RunOptions};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -15,29 +19,16 @@ struct BatchFile {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
 struct RawBatch {
     scenarios: Vec<String>,
     seeds: RawSeeds,
     #[serde(default = "default_predictors")]
-    predictors: Vec<String>,
-    #[serde(default = "default_detectors")]
-    detectors: Vec<String>,
+    predictors: Vec<PredictorSpec>,
     #[serde(default = "default_handover")]
-    handover: Vec<String>,
-    #[serde(default = "default_metric")]
-    metric: String,
-    #[serde(default = "default_mtfa_hours")]
-    mtfa_hours: f64,
-    backend: Option<String>,
-    id_scenario: Option<String>,
-    ood_scenario: Option<String>,
-    #[serde(default = "default_trials")]
-    trials: usize,
-    #[serde(default = "default_calibration_runs")]
-    calibration_runs: u64,
-    #[serde(default = "default_takeover_s")]
-    takeover_s: f64,
+    handover: Vec<DetectorKind>,
+    /// Every other key: the shared run settings.
+    #[serde(flatten)]
+    settings: toml::Table,
 }
 
 #[derive(Debug, Deserialize)]
@@ -47,55 +38,12 @@ enum RawSeeds {
     Range { first: u64, count: u64 },
 }
 
-fn default_predictors() -> Vec<String> {
-    vec!["cv".into()]
-}
-fn default_detectors() -> Vec<String> {
-    DetectorKind::ALL
-        .iter()
-        .map(|k| k.name().to_owned())
-        .collect()
-}
-fn default_handover() -> Vec<String> {
-    vec!["mix".into()]
-}
-fn default_metric() -> String {
-    "ade".into()
-}
-fn default_mtfa_hours() -> f64 {
-    1.0
-}
-fn default_trials() -> usize {
-    1000
-}
-fn default_calibration_runs() -> u64 {
-    3
-}
-fn default_takeover_s() -> f64 {
-    2.5
+fn default_predictors() -> Vec<PredictorSpec> {
+    vec![RunOptions::default().predictor]
 }
 
-/// A predictor of the batch: its name and, for learned ones, the model file.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PredictorEntry {
-    /// `cv`, `ridge` or `gru`.
-    pub name: String,
-    /// Model file, resolved against the batch file's folder.
-    pub model: Option<PathBuf>,
-}
-
-impl PredictorEntry {
-    /// The label used in run keys: `cv`, or `ridge` with the model's file stem.
-    pub fn label(&self) -> String {
-        match &self.model {
-            None => self.name.clone(),
-            Some(m) => format!(
-                "{}-{}",
-                self.name,
-                m.file_stem().and_then(|s| s.to_str()).unwrap_or("model")
-            ),
-        }
-    }
+fn default_handover() -> Vec<DetectorKind> {
+    vec![RunOptions::default().handover]
 }
 
 /// A validated batch.
@@ -105,38 +53,26 @@ pub struct BatchSpec {
     pub scenarios: Vec<String>,
     /// Seeds.
     pub seeds: Vec<u64>,
-    /// Predictors.
-    pub predictors: Vec<PredictorEntry>,
-    /// Detectors calibrated and watched in every run.
-    pub detectors: Vec<DetectorKind>,
+    /// Predictors (model files resolved against the batch file).
+    pub predictors: Vec<PredictorSpec>,
     /// Handover detectors: one run per entry.
     pub handover: Vec<DetectorKind>,
-    /// Metric.
-    pub metric: Metric,
-    /// Target MTFA in hours.
-    pub mtfa_hours: f64,
-    /// Backend, when named (by default: replay for replays, native otherwise).
-    pub backend: Option<String>,
-    /// In-distribution reference of every calibration, when named.
-    pub id_scenario: Option<String>,
-    /// OOD reference of every calibration, when named.
-    pub ood_scenario: Option<String>,
-    /// Monte Carlo trials of each calibration.
-    pub trials: usize,
-    /// Runs per calibration pool.
-    pub calibration_runs: u64,
-    /// Takeover transition.
-    pub takeover_s: f64,
+    /// The settings every run shares (its predictor and handover are the first
+    /// entries above; [`BatchSpec::config`] gives each run's own).
+    pub settings: RunConfig,
 }
 
-fn kinds(names: &[String], field: &str, path: &Path) -> anyhow::Result<Vec<DetectorKind>> {
-    names
-        .iter()
-        .map(|n| {
-            n.parse::<DetectorKind>()
-                .map_err(|e| anyhow::anyhow!("{}: batch.{field}: {e}", path.display()))
-        })
-        .collect()
+/// The label of a predictor in run keys: `cv`, or the kind with the model's file
+/// stem (`ridge-m1`).
+pub fn predictor_label(spec: &PredictorSpec) -> String {
+    match spec.model() {
+        None => spec.kind().to_string(),
+        Some(m) => format!(
+            "{}-{}",
+            spec.kind(),
+            m.file_stem().and_then(|s| s.to_str()).unwrap_or("model")
+        ),
+    }
 }
 
 impl BatchSpec {
@@ -148,15 +84,28 @@ impl BatchSpec {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
         let raw: BatchFile = toml::from_str(&text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+            let line = e.span().map(|s| line_at(&text, s.start));
             let at = line.map_or_else(String::new, |l| format!(":{l}"));
-            anyhow::anyhow!("{}{at}: {}", path.display(), e.message())
+            let field = line
+                .and_then(|l| key_on_line(&text, l))
+                .map_or_else(String::new, |k| format!("batch.{k}: "));
+            anyhow::anyhow!("{}{at}: {field}{}", path.display(), e.message())
         })?;
         let b = raw.batch;
         let base = path.parent().unwrap_or(Path::new("."));
         let fail = |field: &str, what: String| {
-            anyhow::anyhow!("{}: batch.{field}: {what}", path.display())
+            let at = key_line(&text, field).map_or_else(String::new, |l| format!(":{l}"));
+            anyhow::anyhow!("{}{at}: batch.{field}: {what}", path.display())
         };
+        for single in ["predictor", "model"] {
+            if b.settings.contains_key(single) {
+                return Err(fail(
+                    single,
+                    "a batch names its predictors in `predictors` (cv, ridge:MODEL, gru:MODEL)"
+                        .into(),
+                ));
+            }
+        }
         if b.scenarios.is_empty() {
             return Err(fail("scenarios", "needs at least one scenario".into()));
         }
@@ -173,52 +122,18 @@ impl BatchSpec {
         if unique.len() != seeds.len() {
             return Err(fail("seeds", "lists a seed twice".into()));
         }
-        let predictors = b
-            .predictors
-            .iter()
-            .map(|p| {
-                let (name, model) = match p.split_once(':') {
-                    Some((n, m)) => (n, Some(base.join(m))),
-                    None => (p.as_str(), None),
-                };
-                if !["cv", "ridge", "gru"].contains(&name) {
-                    return Err(fail(
-                        "predictors",
-                        format!(
-                            "unknown predictor '{name}': expected cv, ridge:MODEL or gru:MODEL"
-                        ),
-                    ));
-                }
-                Ok(PredictorEntry {
-                    name: name.to_owned(),
-                    model,
-                })
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        let detectors = kinds(&b.detectors, "detectors", path)?;
-        let handover = kinds(&b.handover, "handover", path)?;
-        if let Some(h) = handover.iter().find(|h| !detectors.contains(h)) {
-            return Err(fail(
-                "handover",
-                format!("{h} is not among batch.detectors"),
-            ));
+        if b.predictors.is_empty() {
+            return Err(fail("predictors", "needs at least one predictor".into()));
         }
-        let metric = b
-            .metric
-            .parse::<Metric>()
-            .map_err(|e| fail("metric", e.to_string()))?;
-        if !(b.mtfa_hours.is_finite() && b.mtfa_hours > 0.0) {
-            return Err(fail(
-                "mtfa_hours",
-                format!("must be > 0, got {}", b.mtfa_hours),
-            ));
-        }
-        if b.trials == 0 || b.calibration_runs == 0 {
-            return Err(fail(
-                "trials",
-                "trials and calibration_runs must be at least 1".into(),
-            ));
-        }
+        let Some(&first_handover) = b.handover.first() else {
+            return Err(fail("handover", "needs at least one detector".into()));
+        };
+        let mut options = RunOptions::deserialize(toml::Value::Table(b.settings)).map_err(|e| {
+            let message = e.message().to_owned();
+            let field = message.split('`').nth(1).unwrap_or("").to_owned();
+            let at = key_line(&text, &field).map_or_else(String::new, |l| format!(":{l}"));
+            anyhow::anyhow!("{}{at}: batch: {message}", path.display())
+        })?;
         let resolve = |s: &String| {
             if s.ends_with(".toml") {
                 base.join(s).display().to_string()
@@ -226,21 +141,71 @@ impl BatchSpec {
                 s.clone()
             }
         };
-        let scenarios = b.scenarios.iter().map(resolve).collect();
+        options.id_scenario = options.id_scenario.as_ref().map(resolve);
+        options.ood_scenario = options.ood_scenario.as_ref().map(resolve);
+        let predictors: Vec<PredictorSpec> = b
+            .predictors
+            .into_iter()
+            .map(|p| p.resolved_against(base))
+            .collect();
+        options.predictor = predictors[0].clone();
+        options.handover = first_handover;
+        let settings = RunConfig::new(options).map_err(|e| fail(e.key, e.reason))?;
+        for &h in &b.handover {
+            settings
+                .with_handover(h)
+                .map_err(|e| fail("handover", e.reason))?;
+        }
         Ok(Self {
-            scenarios,
+            scenarios: b.scenarios.iter().map(resolve).collect(),
             seeds,
             predictors,
-            detectors,
-            handover,
-            metric,
-            mtfa_hours: b.mtfa_hours,
-            backend: b.backend,
-            id_scenario: b.id_scenario.as_ref().map(resolve),
-            ood_scenario: b.ood_scenario.as_ref().map(resolve),
-            trials: b.trials,
-            calibration_runs: b.calibration_runs,
-            takeover_s: b.takeover_s,
+            handover: b.handover,
+            settings,
         })
     }
+
+    /// The configuration of the runs with predictor `predictor` and handover
+    /// detector `handover` (indices into the lists).
+    ///
+    /// # Errors
+    /// Never for a spec that [`load`](Self::load) returned; an index out of
+    /// range otherwise.
+    pub fn config(&self, predictor: usize, handover: usize) -> anyhow::Result<RunConfig> {
+        let (Some(p), Some(&h)) = (self.predictors.get(predictor), self.handover.get(handover))
+        else {
+            anyhow::bail!("no predictor {predictor} or handover detector {handover} in the batch");
+        };
+        Ok(self.settings.with_predictor(p.clone()).with_handover(h)?)
+    }
+}
+
+/// The 1-based line of byte offset `at` in `text`.
+fn line_at(text: &str, at: usize) -> usize {
+    text[..at.min(text.len())].lines().count().max(1)
+}
+
+/// The key set on 1-based line `line` (`key = …`), if one is.
+fn key_on_line(text: &str, line: usize) -> Option<&str> {
+    let (key, _) = text.lines().nth(line.checked_sub(1)?)?.split_once('=')?;
+    let key = key.trim();
+    let bare = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    bare.then_some(key)
+}
+
+/// The 1-based line on which `key = …` is set, if it is.
+fn key_line(text: &str, key: &str) -> Option<usize> {
+    if key.is_empty() {
+        return None;
+    }
+    text.lines()
+        .position(|l| {
+            l.trim_start()
+                .strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        })
+        .map(|i| i + 1)
 }

@@ -1,7 +1,9 @@
 //! The batch summaries: one CSV row per finished run, and a markdown table
 //! aggregated over seeds. An open-loop run (a replay) has no handover: its alarm is
 //! the handover detector's first alarm, a false one if before the onset, and its
-//! outcome columns are empty in the CSV and `n/a` in the table.
+//! outcome columns are empty in the CSV and `n/a` in the table. The CSV is written
+//! with the `csv` crate: a scenario or predictor name holding a comma or a quote is
+//! quoted.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -11,6 +13,24 @@ use serde_json::Value;
 
 use super::BatchSpec;
 use super::atomic::write_atomic;
+
+/// The columns of `summary.csv`.
+const CSV_HEADER: [&str; 14] = [
+    "scenario",
+    "predictor",
+    "handover_detector",
+    "seed",
+    "onset_s",
+    "alarm_s",
+    "alarm_minus_onset_s",
+    "false_handover",
+    "collisions_monitor",
+    "hard_brakes_monitor",
+    "collisions_never",
+    "hard_brakes_never",
+    "collisions_oracle",
+    "hard_brakes_oracle",
+];
 
 struct Row {
     scenario: String,
@@ -89,6 +109,44 @@ fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     (!sorted.is_empty()).then(|| sorted[((sorted.len() - 1) as f64 * q).round() as usize])
 }
 
+/// The text of `summary.csv`: one row per run, fields quoted where they hold a comma
+/// or a quote.
+fn summary_csv(rows: &[Row]) -> anyhow::Result<Vec<u8>> {
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    csv.write_record(CSV_HEADER)?;
+    for r in rows {
+        let outcomes: Vec<String> = match r.outcomes {
+            Some(o) => o
+                .iter()
+                .flat_map(|(c, b)| [c.to_string(), b.to_string()])
+                .collect(),
+            None => vec![String::new(); 6],
+        };
+        let (seed, onset, alarm, delay) = (
+            r.seed.to_string(),
+            opt(r.onset_s),
+            opt(r.alarm_s),
+            opt(r.delay_s),
+        );
+        let fields = [
+            r.scenario.as_str(),
+            &r.predictor,
+            &r.handover,
+            &seed,
+            &onset,
+            &alarm,
+            &delay,
+            if r.false_handover { "true" } else { "false" },
+        ];
+        csv.write_record(
+            fields
+                .into_iter()
+                .chain(outcomes.iter().map(String::as_str)),
+        )?;
+    }
+    Ok(csv.into_inner().map_err(|e| e.into_error())?)
+}
+
 /// Writes `summary.csv` and `summary.md` from the finished runs among `dirs`.
 pub fn write(
     out: &Path,
@@ -102,33 +160,9 @@ pub fn write(
             rows.push(r);
         }
     }
-    let mut csv = String::from(
-        "scenario,predictor,handover_detector,seed,onset_s,alarm_s,alarm_minus_onset_s,false_handover,\
-         collisions_monitor,hard_brakes_monitor,collisions_never,hard_brakes_never,collisions_oracle,hard_brakes_oracle\n",
-    );
-    for r in &rows {
-        let outcomes = match r.outcomes {
-            Some(o) => o
-                .iter()
-                .map(|(c, b)| format!("{c},{b}"))
-                .collect::<Vec<_>>()
-                .join(","),
-            None => ",,,,,".to_owned(),
-        };
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{outcomes}\n",
-            r.scenario,
-            r.predictor,
-            r.handover,
-            r.seed,
-            opt(r.onset_s),
-            opt(r.alarm_s),
-            opt(r.delay_s),
-            r.false_handover,
-        ));
-    }
+    let csv = summary_csv(&rows)?;
     let csv_path = out.join("summary.csv");
-    write_atomic(&csv_path, csv.as_bytes())?;
+    write_atomic(&csv_path, &csv)?;
 
     let mut groups: BTreeMap<(String, String, String), Vec<&Row>> = BTreeMap::new();
     for r in &rows {
@@ -194,4 +228,63 @@ pub fn write(
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;
     Ok(vec![csv_path, md_path])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(scenario: &str, predictor: &str, outcomes: Option<[(u64, u64); 3]>) -> Row {
+        Row {
+            scenario: scenario.to_owned(),
+            predictor: predictor.to_owned(),
+            handover: "mix".to_owned(),
+            seed: 7,
+            onset_s: Some(30.0),
+            duration_s: 60.0,
+            alarm_s: Some(31.25),
+            delay_s: Some(1.25),
+            false_handover: false,
+            outcomes,
+        }
+    }
+
+    #[test]
+    fn ordinary_rows_are_plain_comma_separated_values() {
+        let text = summary_csv(&[
+            row("straight-ood", "cv", Some([(0, 1), (2, 3), (0, 0)])),
+            Row {
+                onset_s: None,
+                alarm_s: None,
+                delay_s: None,
+                false_handover: true,
+                ..row("weave", "ridge-m1", None)
+            },
+        ])
+        .unwrap();
+        let expected = format!(
+            "{}\nstraight-ood,cv,mix,7,30,31.25,1.25,false,0,1,2,3,0,0\n\
+             weave,ridge-m1,mix,7,,,,true,,,,,,\n",
+            CSV_HEADER.join(",")
+        );
+        assert_eq!(String::from_utf8(text).unwrap(), expected);
+    }
+
+    #[test]
+    fn names_with_commas_and_quotes_are_quoted_and_read_back() {
+        let (scenario, predictor) = ("merge, wet", "ridge-\"m1\"");
+        let text = summary_csv(&[row(scenario, predictor, None)]).unwrap();
+        let line = String::from_utf8(text.clone()).unwrap();
+        assert!(
+            line.contains("\n\"merge, wet\",\"ridge-\"\"m1\"\"\",mix,"),
+            "{line}"
+        );
+        let mut reader = csv::Reader::from_reader(text.as_slice());
+        assert_eq!(reader.headers().unwrap(), CSV_HEADER.as_slice());
+        let records: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        assert_eq!(records.len(), 1);
+        assert_eq!(records[0].len(), CSV_HEADER.len());
+        assert_eq!((&records[0][0], &records[0][1]), (scenario, predictor));
+        assert_eq!(&records[0][6], "1.25");
+    }
 }

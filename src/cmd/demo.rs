@@ -8,15 +8,17 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::Args;
-use detector::DetectorKind;
-use predict::{ConstantVelocity, Metric, Ridge, SavedModel};
+use predict::{ConstantVelocity, PredictorKind, Ridge, SavedModel};
+use sim::BackendKind;
+use stack::prepare::{prepare, run_one, training_data};
+use stack::sources::ID_REFERENCE;
+use stack::{PredictorSpec, RunConfig, RunOptions};
 
-use super::experiment_args::StackArgs;
 use super::viewer_args::ViewerArgs;
-use crate::rerun_recorder::{self, RerunRecorder};
+use crate::backends::AllBackends;
 use crate::run_output::{FrameKeeper, write_run};
 use crate::tee::Tee;
-use crate::testbed;
+use rerun_recorder::RerunRecorder;
 
 /// The demo's scenarios.
 const SCENARIOS: [&str; 3] = [
@@ -32,8 +34,8 @@ pub struct DemoArgs {
     #[arg(long, value_name = "DIR", default_value = "out/demo")]
     out: PathBuf,
     /// Traffic backend.
-    #[arg(long, value_name = "NAME", default_value = "native")]
-    backend: String,
+    #[arg(long, value_name = "NAME", default_value_t = BackendKind::Native)]
+    backend: BackendKind,
     /// One Rerun recording of the three runs, each scenario under its own entity
     /// path; by default written to demo.rrd in --out.
     #[command(flatten)]
@@ -44,8 +46,8 @@ pub struct DemoArgs {
 pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let id = scenarios::resolve(testbed::ID_REFERENCE)?;
-    let data = testbed::training_data(&args.backend, &id, 1, 3)?;
+    let id = scenarios::resolve(ID_REFERENCE)?;
+    let data = training_data(&AllBackends, args.backend, &id, 1, 3)?;
     let (train, validation) = data.split(0.2, 1)?;
     let ridge = Ridge::fit(&train, 1e-2)?;
     let model = args.out.join("ridge.json");
@@ -62,38 +64,31 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         validation.mean_errors(&cv)?.ade_m,
         model.display()
     );
-    let stack = StackArgs {
-        backend: Some(args.backend.clone()),
-        id_scenario: None,
-        ood_scenario: None,
-        predictor: "ridge".into(),
-        model: Some(model),
-        detectors: DetectorKind::ALL.to_vec(),
-        metric: Metric::Ade,
-        handover: DetectorKind::Mix,
-        mtfa_hours: 1.0,
-        mtfa_frames: None,
-        takeover_s: 2.5,
-        trials: 1000,
-        calibration_runs: 3,
-        window: 30,
-    };
+    let config = RunConfig::new(RunOptions {
+        backend: Some(args.backend),
+        predictor: PredictorSpec::Model {
+            kind: PredictorKind::Ridge,
+            file: model,
+        },
+        ..RunOptions::default()
+    })?;
     let destination = args
         .viewer
         .destination(Some(&args.out.join("demo.rrd")))?
         .ok_or_else(|| anyhow::anyhow!("no destination for the demo's recording"))?;
-    let opened = rerun_recorder::open(&destination, "oodwatch demo")?;
+    let opened = crate::recording::open(&destination, "oodwatch demo")?;
     let mut lines = Vec::new();
     for name in SCENARIOS {
         let scenario = scenarios::resolve(name)?;
-        let prepared =
-            testbed::prepare(&stack, &scenario).with_context(|| format!("preparing `{name}`"))?;
+        let prepared = prepare(&AllBackends, &config, &scenario)
+            .with_context(|| format!("preparing `{name}`"))?;
         let mut kept = FrameKeeper {
             per_frame: scenario.steps_per_frame(),
             ..FrameKeeper::default()
         };
         let mut rerun = RerunRecorder::new(opened.stream.clone(), name);
-        let (result, backend) = testbed::run_one(
+        let (result, backend) = run_one(
+            &AllBackends,
             &prepared,
             &prepared.experiment,
             &scenario,
@@ -113,7 +108,7 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         let [monitor, never, _oracle] = &result.outcomes[..] else {
             unreachable!("three policies")
         };
-        let outcome = |o: &sim::closed_loop::Outcome| {
+        let outcome = |o: &stack::closed_loop::Outcome| {
             format!("{} coll, {} hard brakes", o.collisions, o.hard_brakes)
         };
         for d in &result.detectors {
@@ -148,7 +143,7 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
     let recorded = opened.finish()?;
     println!();
     println!(
-        "outputs under {} (per scenario: results.json, stream.csv, trajectories.csv, figures)",
+        "outputs under {} (per scenario: result.json, stream.csv, trajectories.csv, figures)",
         args.out.display()
     );
     if let Some(file) = recorded {

@@ -5,16 +5,20 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 use clap::Args;
-use predict::{Metric, PerturbOptions, Search, error_increase};
+use predict::{Metric, PerturbOptions, PredictorKind, Search, error_increase};
+use sim::BackendKind;
+use stack::PredictorSpec;
+use stack::prepare::{limits_of, predictor, training_data};
+use stack::sources::{ID_REFERENCE, backend_for, reference_backend};
 
-use crate::testbed;
+use crate::backends::AllBackends;
 
 /// Arguments of `perturb`.
 #[derive(Debug, Args)]
 pub struct PerturbArgs {
-    /// Predictor: cv, ridge or gru.
-    #[arg(long, value_name = "NAME", default_value = "cv")]
-    predictor: String,
+    /// Predictor: cv, or a learned ridge or gru model (with --model).
+    #[arg(long, value_name = "NAME", default_value_t = PredictorKind::Cv)]
+    predictor: PredictorKind,
     /// Model file of a learned predictor.
     #[arg(long, value_name = "FILE")]
     model: Option<PathBuf>,
@@ -24,7 +28,7 @@ pub struct PerturbArgs {
     /// Traffic backend (default: replay for a scenario with a `[replay]` table,
     /// native otherwise).
     #[arg(long, value_name = "NAME")]
-    backend: Option<String>,
+    backend: Option<BackendKind>,
     /// Largest displacement of the perturbed frame.
     #[arg(long, value_name = "M", default_value_t = 0.5)]
     bound_m: f64,
@@ -48,9 +52,10 @@ pub fn execute(args: PerturbArgs) -> anyhow::Result<()> {
         bail!("--bound-m must be >= 0 and --samples at least 1");
     }
     let scenario = scenarios::resolve(&args.scenario)?;
-    let predictor = testbed::predictor(&args.predictor, args.model.as_deref(), &scenario)?;
-    let backend = crate::sources::backend_for(&scenario, args.backend.as_deref())?;
-    let all = testbed::training_data(backend, &scenario, args.seed, 1)?;
+    let spec = PredictorSpec::from_parts(args.predictor, args.model.clone())?;
+    let predictor = predictor(&spec, &scenario)?;
+    let backend = backend_for(&scenario, args.backend)?;
+    let all = training_data(&AllBackends, backend, &scenario, args.seed, 1)?;
     let step = (all.len() / args.samples).max(1);
     let picked: Vec<_> = all
         .samples()
@@ -61,11 +66,8 @@ pub fn execute(args: PerturbArgs) -> anyhow::Result<()> {
         .collect();
     let data = predict::Dataset::new(picked, all.history_len(), all.horizon())?;
     let frame_step_s = scenario.sampling().frame_step_s;
-    let id = scenarios::resolve(testbed::ID_REFERENCE)?;
-    let limits = testbed::limits_of(
-        &id,
-        crate::sources::reference_backend(&id, args.backend.as_deref()),
-    )?;
+    let id = scenarios::resolve(ID_REFERENCE)?;
+    let limits = limits_of(&AllBackends, &id, reference_backend(&id, args.backend))?;
     let search = if args.black_box {
         Search::Random {
             candidates: 64,

@@ -6,6 +6,8 @@ use std::time::Instant;
 
 use anyhow::bail;
 use clap::Args;
+use predict::PredictorKind;
+use sim::BackendKind;
 
 use crate::reproduce::{self, DelaySettings, Settings, StackSettings};
 
@@ -16,11 +18,11 @@ pub struct ReproduceArgs {
     /// and sumo; with --quick, native). highway-env steps some 5,000 times slower
     /// than native and adds about 16 minutes.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
-    backends: Option<Vec<String>>,
+    backends: Option<Vec<BackendKind>>,
     /// Predictors, comma-separated: cv, ridge, gru (default: all three; with
     /// --quick, cv and ridge).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
-    predictors: Option<Vec<String>>,
+    predictors: Option<Vec<PredictorKind>>,
     /// Monte Carlo trials per model-based estimate (default 10000; with --quick, 2000).
     #[arg(long, value_name = "N")]
     trials: Option<usize>,
@@ -53,27 +55,20 @@ impl ReproduceArgs {
         let q = self.quick;
         let backends = self.backends.clone().unwrap_or_else(|| {
             if q {
-                vec!["native".into()]
+                vec![BackendKind::Native]
             } else {
-                vec!["native".into(), "sumo".into()]
+                vec![BackendKind::Native, BackendKind::Sumo]
             }
         });
         let predictors = self.predictors.clone().unwrap_or_else(|| {
-            let all: &[&str] = if q {
-                &["cv", "ridge"]
+            if q {
+                vec![PredictorKind::Cv, PredictorKind::Ridge]
             } else {
-                &["cv", "ridge", "gru"]
-            };
-            all.iter().map(|s| s.to_string()).collect()
+                PredictorKind::ALL.to_vec()
+            }
         });
         if backends.is_empty() || predictors.is_empty() {
             bail!("--backends and --predictors need at least one name each");
-        }
-        if let Some(p) = predictors
-            .iter()
-            .find(|p| !["cv", "ridge", "gru"].contains(&p.as_str()))
-        {
-            bail!("unknown predictor '{p}': expected cv, ridge or gru");
         }
         let trials = self.trials.unwrap_or(if q { 2000 } else { 10_000 });
         if trials < 2 {

@@ -11,10 +11,10 @@ use clap::Args;
 
 use super::experiment_args::StackArgs;
 use super::viewer_args::ViewerArgs;
-use crate::rerun_recorder::recording;
+use crate::backends::AllBackends;
+use crate::recording::recording;
 use crate::run_output::{FrameKeeper, write_run};
 use crate::tee::Tee;
-use crate::testbed;
 
 /// Arguments of `run`.
 #[derive(Debug, Args)]
@@ -22,7 +22,7 @@ pub struct RunArgs {
     /// A built-in scenario name (see `scenarios list`) or a path to a `.toml` file.
     scenario: String,
     /// Directory for the outputs (created if missing): trajectories.csv,
-    /// stream.csv, results.json, summary.json and the figures.
+    /// stream.csv, result.json, summary.json and the figures.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Use this seed instead of the scenario's.
@@ -49,7 +49,8 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         scenario = scenario.with_seed(seed);
     }
     let started = Instant::now();
-    let prepared = testbed::prepare(&args.stack, &scenario)
+    let config = args.stack.config()?;
+    let prepared = stack::prepare::prepare(&AllBackends, &config, &scenario)
         .with_context(|| format!("preparing the monitor for `{}`", scenario.name()))?;
     let mut kept = FrameKeeper {
         per_frame: scenario.steps_per_frame(),
@@ -64,7 +65,13 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             if let Some(r) = rerun {
                 tee.0.push(r);
             }
-            testbed::run_one(&prepared, &prepared.experiment, &scenario, &mut tee)
+            stack::prepare::run_one(
+                &AllBackends,
+                &prepared,
+                &prepared.experiment,
+                &scenario,
+                &mut tee,
+            )
         })?;
     let loops_s = loops_started.elapsed().as_secs_f64();
     write_run(

@@ -6,8 +6,6 @@ use anyhow::bail;
 use clap::{Args, ValueEnum};
 use predict::{ConstantVelocity, Gru, GruOptions, Ridge, SavedModel};
 
-use crate::testbed;
-
 /// The learned predictors.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Learned {
@@ -32,7 +30,7 @@ pub struct TrainArgs {
     /// Traffic backend that generates the data (default: replay for a scenario with
     /// a `[replay]` table, native otherwise).
     #[arg(long, value_name = "NAME")]
-    backend: Option<String>,
+    backend: Option<sim::BackendKind>,
     /// Seed of the first run; the runs use consecutive seeds, the validation split too.
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
@@ -62,8 +60,14 @@ pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
             scenario.name()
         );
     }
-    let backend = crate::sources::backend_for(&scenario, args.backend.as_deref())?;
-    let data = testbed::training_data(backend, &scenario, args.seed, args.runs)?;
+    let backend = stack::sources::backend_for(&scenario, args.backend)?;
+    let data = stack::prepare::training_data(
+        &crate::backends::AllBackends,
+        backend,
+        &scenario,
+        args.seed,
+        args.runs,
+    )?;
     let (train, validation) = data.split(0.2, args.seed)?;
     let model = match args.predictor {
         Learned::Ridge => SavedModel::Ridge(Ridge::fit(&train, args.lambda)?),

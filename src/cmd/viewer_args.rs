@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::rerun_recorder::Destination;
+use rerun_recorder::Destination;
 
 /// Rerun recording options (at most one of them).
 #[derive(Debug, Args, Clone, Default)]
@@ -29,6 +29,10 @@ impl ViewerArgs {
     /// is given).
     pub fn destination(&self, default: Option<&Path>) -> anyhow::Result<Option<Destination>> {
         let record = self.record.as_deref().or(default);
-        Destination::from_args(record, self.spawn, self.connect.as_deref())
+        Ok(Destination::from_args(
+            record,
+            self.spawn,
+            self.connect.as_deref(),
+        )?)
     }
 }

@@ -4,7 +4,7 @@ use detector::Gmm;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, legend, plot_err};
+use super::figure::{Figure, legend, plot_err};
 
 const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
@@ -19,13 +19,16 @@ pub(super) fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// A range of values narrower than this is drawn as one unit around its values.
+const FLAT_SPAN: f64 = 1e-9;
+
 pub(super) fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
     if lo > hi {
         (0.0, 1.0)
-    } else if hi - lo < 1e-9 {
+    } else if hi - lo < FLAT_SPAN {
         (lo - 0.5, hi + 0.5)
     } else {
         let pad = 0.05 * (hi - lo);

@@ -3,6 +3,7 @@
 //! Fig. 8) and error histograms with the fitted mixtures (Fig. 5); of the
 //! reproduction, delays at one MTFA (Fig. 9) and delay against MTFA (Fig. 10).
 
+mod figure;
 mod figures;
 mod paper;
 
@@ -10,9 +11,10 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use anyhow::{Context, anyhow};
-use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
+pub use figure::Figure;
+use figure::plot_err;
 pub use figures::{HistogramFigure, StreamFigure, TrajectoryFigure};
 pub use paper::{DelayBarsFigure, TradeOffFigure};
 
@@ -23,39 +25,6 @@ const FONT_PATHS: &[&str] = &[
     "/usr/share/fonts/TTF/DejaVuSans.ttf",
     "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
 ];
-
-/// A figure that can draw itself on any plotters backend.
-pub trait Figure {
-    /// Pixel size.
-    fn size(&self) -> (u32, u32) {
-        (1000, 600)
-    }
-    /// Draws on `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()>;
-}
-
-/// Draws the legend of `chart` at `position`, the same style on every figure.
-pub(crate) fn legend<'a, DB, CT>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-) -> anyhow::Result<()>
-where
-    DB: DrawingBackend + 'a,
-    CT: CoordTranslate,
-{
-    chart
-        .configure_series_labels()
-        .position(position)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_err)
-}
-
-/// Maps a plotters error to anyhow.
-pub(crate) fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("drawing failed: {e:?}")
-}
 
 fn register_font() -> Result<(), String> {
     static FONT: OnceLock<Result<(), String>> = OnceLock::new();

@@ -4,8 +4,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::figure::{Figure, legend, plot_err};
 use super::figures::{colour, span};
-use super::{Figure, legend, plot_err};
 
 /// Grouped bars: one group per metric, one bar per detector (Fig. 9).
 pub struct DelayBarsFigure {

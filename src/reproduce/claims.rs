@@ -4,7 +4,9 @@
 //! others are the paper's empirical findings, which our traffic may or may not bear
 //! out.
 
+use detector::DetectorKind;
 use serde::Serialize;
+use stack::closed_loop::Handover;
 
 use super::delays::DetectorCurve;
 use super::models::LlrRow;
@@ -74,13 +76,13 @@ fn claim(spec: Spec, details: Vec<Case>) -> Claim {
 }
 
 /// `(WADD mean, stderr)` of `detector` at `mtfa`.
-fn wadd(m: &MetricReport, detector: &str, mtfa: f64) -> Option<(f64, f64)> {
+fn wadd(m: &MetricReport, detector: DetectorKind, mtfa: f64) -> Option<(f64, f64)> {
     curve(m, detector)
         .and_then(|c| c.at(mtfa))
         .map(|p| (p.wadd.mean, p.wadd.stderr))
 }
 
-fn curve<'a>(m: &'a MetricReport, detector: &str) -> Option<&'a DetectorCurve> {
+fn curve(m: &MetricReport, detector: DetectorKind) -> Option<&DetectorCurve> {
     m.curves.iter().find(|c| c.detector == detector)
 }
 
@@ -108,16 +110,20 @@ fn per_metric(
     out
 }
 
-fn wadds_text(m: &MetricReport, names: &[&str], mtfa: f64) -> String {
+fn wadds_text(m: &MetricReport, names: &[DetectorKind], mtfa: f64) -> String {
     names
         .iter()
-        .filter_map(|n| wadd(m, n, mtfa).map(|(w, se)| format!("{n} {w:.2}±{se:.2}")))
+        .filter_map(|&n| wadd(m, n, mtfa).map(|(w, se)| format!("{n} {w:.2}±{se:.2}")))
         .collect::<Vec<_>>()
         .join(", ")
 }
 
-const CUSUMS: [&str; 3] = ["mix", "sinmix", "single"];
-const ALL: [&str; 6] = ["mix", "sinmix", "single", "robust", "zscore", "chisquare"];
+const CUSUMS: [DetectorKind; 3] = [
+    DetectorKind::Mix,
+    DetectorKind::Sinmix,
+    DetectorKind::Single,
+];
+const ALL: [DetectorKind; 6] = DetectorKind::ALL;
 
 /// Every claim, checked on `stacks`; `mtfa` is Fig. 9's MTFA.
 pub fn check_all(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
@@ -131,17 +137,30 @@ pub fn check_all(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
 
 fn theory(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
     let mix_fastest_cusum = per_metric(stacks, |m| {
-        let mix = wadd(m, "mix", mtfa)?;
-        let holds = ["sinmix", "single", "robust"]
-            .iter()
-            .all(|n| wadd(m, n, mtfa).is_none_or(|o| not_slower(mix, o)));
+        let mix = wadd(m, DetectorKind::Mix, mtfa)?;
+        let holds = [
+            DetectorKind::Sinmix,
+            DetectorKind::Single,
+            DetectorKind::Robust,
+        ]
+        .iter()
+        .all(|&n| wadd(m, n, mtfa).is_none_or(|o| not_slower(mix, o)));
         Some((
             holds,
-            wadds_text(m, &["mix", "sinmix", "single", "robust"], mtfa),
+            wadds_text(
+                m,
+                &[
+                    DetectorKind::Mix,
+                    DetectorKind::Sinmix,
+                    DetectorKind::Single,
+                    DetectorKind::Robust,
+                ],
+                mtfa,
+            ),
         ))
     });
     let mix_signs = per_metric(stacks, |m| {
-        let r = m.llr.iter().find(|r| r.detector == "mix")?;
+        let r = m.llr.iter().find(|r| r.detector == DetectorKind::Mix)?;
         let tol = 1e-3 * (1.0 + r.post_mean.value.abs());
         let holds = r.pre_mean.value < 0.0
             && r.post_mean.value > 0.0
@@ -157,7 +176,7 @@ fn theory(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
     });
     let identities = per_metric(stacks, |m| {
         let mut worst: f64 = 0.0;
-        for r in m.llr.iter().filter(|r| r.detector != "mix") {
+        for r in m.llr.iter().filter(|r| r.detector != DetectorKind::Mix) {
             let scale = 1.0 + r.pre_mean.value.abs().max(r.post_mean.value.abs());
             worst = worst
                 .max((r.pre_mean.value - r.table7_pre).abs() / scale)
@@ -166,20 +185,20 @@ fn theory(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
         Some((worst <= 1e-3, format!("largest relative gap {worst:.1e}")))
     });
     let mix_post_max = per_metric(stacks, |m| {
-        let get = |n: &str| {
+        let get = |n: DetectorKind| {
             m.llr
                 .iter()
                 .find(|r| r.detector == n)
                 .map(|r| r.post_mean.value)
         };
-        let (mix, sinmix) = (get("mix")?, get("sinmix")?);
+        let (mix, sinmix) = (get(DetectorKind::Mix)?, get(DetectorKind::Sinmix)?);
         Some((
             mix >= sinmix - 1e-6,
             format!("Mix {mix:.4}, Sinmix {sinmix:.4}"),
         ))
     });
     let monotone = per_metric(stacks, |m| {
-        let bad: Vec<&str> = m
+        let bad: Vec<DetectorKind> = m
             .curves
             .iter()
             .filter(|c| c.points.windows(2).any(|w| w[1].wadd.mean < w[0].wadd.mean))
@@ -190,7 +209,13 @@ fn theory(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
             if bad.is_empty() {
                 "all monotone".into()
             } else {
-                format!("decreasing: {}", bad.join(", "))
+                format!(
+                    "decreasing: {}",
+                    bad.iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
             },
         ))
     });
@@ -245,47 +270,47 @@ fn theory(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
 
 fn delays(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
     let mix_fastest = per_metric(stacks, |m| {
-        let mix = wadd(m, "mix", mtfa)?;
+        let mix = wadd(m, DetectorKind::Mix, mtfa)?;
         let holds = ALL[1..]
             .iter()
-            .all(|n| wadd(m, n, mtfa).is_none_or(|o| not_slower(mix, o)));
+            .all(|&n| wadd(m, n, mtfa).is_none_or(|o| not_slower(mix, o)));
         Some((holds, wadds_text(m, &ALL, mtfa)))
     });
     let order = per_metric(stacks, |m| {
         let (a, b, c) = (
-            wadd(m, "mix", mtfa)?,
-            wadd(m, "sinmix", mtfa)?,
-            wadd(m, "single", mtfa)?,
+            wadd(m, DetectorKind::Mix, mtfa)?,
+            wadd(m, DetectorKind::Sinmix, mtfa)?,
+            wadd(m, DetectorKind::Single, mtfa)?,
         );
         Some((a.0 < b.0 && b.0 < c.0, wadds_text(m, &CUSUMS, mtfa)))
     });
     let beat_baselines = per_metric(stacks, |m| {
-        let best_baseline = ["zscore", "chisquare"]
+        let best_baseline = [DetectorKind::ZScore, DetectorKind::ChiSquare]
             .iter()
-            .filter_map(|n| wadd(m, n, mtfa))
+            .filter_map(|&n| wadd(m, n, mtfa))
             .map(|w| w.0)
             .fold(f64::INFINITY, f64::min);
         let worst_cusum = CUSUMS
             .iter()
-            .filter_map(|n| wadd(m, n, mtfa))
+            .filter_map(|&n| wadd(m, n, mtfa))
             .map(|w| w.0)
             .fold(0.0, f64::max);
         Some((worst_cusum < best_baseline, wadds_text(m, &ALL, mtfa)))
     });
     let chi_slowest = per_metric(stacks, |m| {
-        let chi = wadd(m, "chisquare", mtfa)?.0;
+        let chi = wadd(m, DetectorKind::ChiSquare, mtfa)?.0;
         let others = ALL[..5]
             .iter()
-            .filter_map(|n| wadd(m, n, mtfa))
+            .filter_map(|&n| wadd(m, n, mtfa))
             .map(|w| w.0)
             .fold(0.0, f64::max);
         Some((chi > others, wadds_text(m, &ALL, mtfa)))
     });
     let mix_lowest_everywhere = per_metric(stacks, |m| {
-        let mix = curve(m, "mix")?;
+        let mix = curve(m, DetectorKind::Mix)?;
         let mut losses = Vec::new();
         for p in &mix.points {
-            for other in m.curves.iter().filter(|c| c.detector != "mix") {
+            for other in m.curves.iter().filter(|c| c.detector != DetectorKind::Mix) {
                 if let Some(q) = other.at(p.target)
                     && !not_slower((p.wadd.mean, p.wadd.stderr), (q.wadd.mean, q.wadd.stderr))
                 {
@@ -301,18 +326,18 @@ fn delays(stacks: &[StackReport], mtfa: f64) -> Vec<Claim> {
         Some((losses.is_empty(), text))
     });
     let predictable = per_metric(stacks, |m| {
-        let r2 = |n: &str| curve(m, n).and_then(|c| c.log_fit_r2);
+        let r2 = |n: DetectorKind| curve(m, n).and_then(|c| c.log_fit_r2);
         let cusum_min = CUSUMS
             .iter()
-            .filter_map(|n| r2(n))
+            .filter_map(|&n| r2(n))
             .fold(f64::INFINITY, f64::min);
-        let base_min = ["zscore", "chisquare"]
+        let base_min = [DetectorKind::ZScore, DetectorKind::ChiSquare]
             .iter()
-            .filter_map(|n| r2(n))
+            .filter_map(|&n| r2(n))
             .fold(f64::INFINITY, f64::min);
         let text = ALL
             .iter()
-            .filter_map(|n| r2(n).map(|v| format!("{n} {v:.3}")))
+            .filter_map(|&n| r2(n).map(|v| format!("{n} {v:.3}")))
             .collect::<Vec<_>>()
             .join(", ");
         (cusum_min.is_finite()).then(|| {
@@ -406,30 +431,38 @@ fn expectations(stacks: &[StackReport]) -> Vec<Claim> {
         Some((m.llr.iter().all(|r| r.correct), format!("E_f/E_g: {text}")))
     });
     let mix_extreme = per_metric(stacks, |m| {
-        let mix = m.llr.iter().find(|r| r.detector == "mix")?;
-        let holds = m.llr.iter().filter(|r| r.detector != "mix").all(|r| {
-            mix.post_mean.value >= r.post_mean.value && mix.pre_mean.value <= r.pre_mean.value
-        });
+        let mix = m.llr.iter().find(|r| r.detector == DetectorKind::Mix)?;
+        let holds = m
+            .llr
+            .iter()
+            .filter(|r| r.detector != DetectorKind::Mix)
+            .all(|r| {
+                mix.post_mean.value >= r.post_mean.value && mix.pre_mean.value <= r.pre_mean.value
+            });
         let text = llr_text(m, means);
         Some((holds, format!("E_f/E_g: {text}")))
     });
     let single_stable = per_metric(stacks, |m| {
-        let single = m.llr.iter().find(|r| r.detector == "single")?;
-        let holds = m.llr.iter().filter(|r| r.detector != "single").all(|r| {
-            single.pre_variance.value <= r.pre_variance.value
-                && single.post_variance.value <= r.post_variance.value
-        });
+        let single = m.llr.iter().find(|r| r.detector == DetectorKind::Single)?;
+        let holds = m
+            .llr
+            .iter()
+            .filter(|r| r.detector != DetectorKind::Single)
+            .all(|r| {
+                single.pre_variance.value <= r.pre_variance.value
+                    && single.post_variance.value <= r.post_variance.value
+            });
         let text = llr_text(m, variances);
         Some((holds, format!("Var_f/Var_g: {text}")))
     });
     let sinmix_var = per_metric(stacks, |m| {
-        let get = |n: &str| {
+        let get = |n: DetectorKind| {
             m.llr
                 .iter()
                 .find(|r| r.detector == n)
                 .map(|r| r.post_variance.value)
         };
-        let (mix, sinmix) = (get("mix")?, get("sinmix")?);
+        let (mix, sinmix) = (get(DetectorKind::Mix)?, get(DetectorKind::Sinmix)?);
         Some((
             sinmix > mix,
             format!("Var_g Mix {mix:.3}, Sinmix {sinmix:.3}"),
@@ -573,8 +606,8 @@ fn simulated(stacks: &[StackReport]) -> Vec<Claim> {
         ))
     });
     let handover = per_metric(stacks, |m| {
-        let get = |p: &str| m.closed_loop.outcomes.iter().find(|o| o.policy == p);
-        let (mon, never) = (get("monitor")?, get("never")?);
+        let get = |p: Handover| m.closed_loop.outcomes.iter().find(|o| o.policy == p);
+        let (mon, never) = (get(Handover::Monitor)?, get(Handover::Never)?);
         let holds = mon.collisions <= never.collisions && mon.hard_brakes <= never.hard_brakes;
         Some((
             holds,

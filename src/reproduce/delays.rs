@@ -82,7 +82,7 @@ pub struct CurvePoint {
 #[derive(Debug, Clone, Serialize)]
 pub struct DetectorCurve {
     /// Detector.
-    pub detector: &'static str,
+    pub detector: detector::DetectorKind,
     /// Whether it is a CUSUM variant.
     pub cusum: bool,
     /// Its points, by ascending MTFA.
@@ -118,7 +118,7 @@ pub fn curves(f: &Gmm, g: &Gmm, settings: &DelaySettings) -> anyhow::Result<Vec<
         let points = trade_off(&det, &pre, &post, &targets, (&mtfa_mc, &delay_mc))?;
         let log_fit_r2 = log_fit(&points);
         out.push(DetectorCurve {
-            detector: kind.name(),
+            detector: kind,
             cusum: kind.is_cusum(),
             points,
             log_fit_r2,

@@ -7,9 +7,9 @@ use detector::Gmm;
 
 use super::delays::RobustStudy;
 use super::results::MetricReport;
-use super::stack::LoopRuns;
 use crate::plots::{self, DelayBarsFigure, HistogramFigure, StreamFigure, TradeOffFigure};
 use crate::run_output::stream_figure;
+use stack::reproduction::LoopRuns;
 
 /// What the figures of one metric need beyond its report.
 pub struct Extras {
@@ -62,7 +62,7 @@ pub fn per_metric(
                 .iter()
                 .map(|c| {
                     (
-                        c.detector.to_owned(),
+                        c.detector.to_string(),
                         c.points
                             .iter()
                             .map(|p| (p.mtfa.mean, p.wadd.mean))
@@ -140,7 +140,7 @@ pub fn fig9(dir: &Path, label: &str, metrics: &[MetricReport], mtfa: f64) -> any
                         .map_or(f64::NAN, |p| p.wadd.mean)
                 })
                 .collect();
-            (c.detector.to_owned(), values)
+            (c.detector.to_string(), values)
         })
         .collect();
     plots::save(

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::Report;
+use super::report::Report;
 use super::results::{MetricReport, StackReport};
 
 /// The whole report as markdown.
@@ -38,8 +38,8 @@ fn header(s: &mut String, r: &Report) {
         s,
         "{} run. Backends: {}. Predictors: {}. Pre-change errors: `{}`; post-change errors: `{}` after its onset ({} seeds each). Model-based delays: {} trials per estimate (Fig. 6 and recorded streams: {}), Fig. 9 at MTFA {} samples, Fig. 10 at MTFA {}. Closed loop: {} seeds of `{}`, thresholds calibrated on blocks of the recorded ID streams to MTFA {} frames.\n",
         if r.quick { "Quick" } else { "Full" },
-        r.backends.join(", "),
-        r.predictors.join(", "),
+        names(&r.backends),
+        names(&r.predictors),
         r.scenarios.0,
         r.scenarios.1,
         r.pool_runs,
@@ -277,4 +277,13 @@ fn claim_details(s: &mut String, r: &Report) {
         }
         let _ = writeln!(s);
     }
+}
+
+/// `a, b, c` from anything displayable.
+fn names<T: std::fmt::Display>(items: &[T]) -> String {
+    items
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
 }

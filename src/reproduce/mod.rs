@@ -16,8 +16,8 @@ mod delays;
 mod figures;
 mod markdown;
 mod models;
+mod report;
 mod results;
-mod stack;
 
 use std::path::{Path, PathBuf};
 
@@ -26,29 +26,32 @@ use detector::{
     AnyDetector, BlockPool, DetectorKind, DetectorOptions, Law, calibrate, delays as wadds,
 };
 use indicatif::{ProgressBar, ProgressStyle};
-use predict::Metric;
+use predict::{Metric, PredictorKind};
 use scenarios::Scenario;
-use serde::Serialize;
-use sim::calibration::Pools;
+use sim::BackendKind;
+use stack::calibration::Pools;
+use stack::closed_loop::Handover;
+use stack::prepare::{BLOCK_HORIZONS, CalibrationPools};
+use stack::reproduction::{self, LoopRuns, Recordings};
 
 pub use delays::DelaySettings;
 pub use models::KlTerms;
-pub use stack::StackSettings;
+pub use report::Report;
+pub use stack::reproduction::StackSettings;
 
-use self::claims::Claim;
 use self::results::{
     LoopDelay, LoopReport, MetricReport, PolicyOutcome, RecordedDelay, StackReport,
 };
+use crate::backends::AllBackends;
 use crate::run_output::write_atomic;
-use crate::testbed::{self, BLOCK_HORIZONS};
 
 /// What to reproduce and how thoroughly.
 #[derive(Debug, Clone)]
 pub struct Settings {
-    /// Backends, by name.
-    pub backends: Vec<String>,
-    /// Predictors: `cv`, `ridge`, `gru`.
-    pub predictors: Vec<String>,
+    /// Backends.
+    pub backends: Vec<BackendKind>,
+    /// Predictors.
+    pub predictors: Vec<PredictorKind>,
     /// The scenario of the pre-change pool and of the learned predictors' training.
     pub id: String,
     /// The scenario of the post-change pool and of the closed-loop runs.
@@ -63,40 +66,6 @@ pub struct Settings {
     pub out: PathBuf,
 }
 
-/// The whole report.
-#[derive(Debug, Serialize)]
-pub struct Report {
-    /// oodwatch version.
-    pub version: &'static str,
-    /// Whether this is the quick variant.
-    pub quick: bool,
-    /// Backends.
-    pub backends: Vec<String>,
-    /// Predictors.
-    pub predictors: Vec<String>,
-    /// ID and OOD scenarios.
-    pub scenarios: (String, String),
-    /// Fig. 9's MTFA (samples).
-    pub mtfa: f64,
-    /// Fig. 10's MTFAs.
-    pub curve_targets: Vec<f64>,
-    /// Monte Carlo trials of Fig. 9 and 10.
-    pub trials: usize,
-    /// Monte Carlo trials of Fig. 6 and of the delays on recorded streams.
-    pub aux_trials: usize,
-    /// Seeds per error pool.
-    pub pool_runs: u64,
-    /// Closed-loop seeds.
-    pub loop_runs: u64,
-    /// Per backend × predictor that completed.
-    pub stacks: Vec<StackReport>,
-    /// Backends or backend × predictor pairs that failed, with why; the report
-    /// holds everything else.
-    pub failures: Vec<String>,
-    /// The paper's claims.
-    pub claims: Vec<Claim>,
-}
-
 /// Runs the reproduction and writes `report.md`, `report.json`, `figures/` and
 /// `models/` under `settings.out`.
 pub fn run(settings: &Settings) -> anyhow::Result<Report> {
@@ -108,12 +77,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
             id.name()
         );
     }
-    if settings
-        .backends
-        .iter()
-        .any(|b| b == crate::sources::REPLAY)
-        && ood.replay().is_none()
-    {
+    if settings.backends.contains(&BackendKind::Replay) && ood.replay().is_none() {
         bail!(
             "the replay backend plays recorded traffic: give --ood a scenario with a [replay] \
              table (and --id-scenario one for the in-distribution errors)"
@@ -125,9 +89,10 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
             ood.name()
         );
     }
-    testbed::same_sampling(&id, &ood)?;
-    for name in &settings.backends {
-        testbed::backend(name).with_context(|| format!("backend `{name}`"))?;
+    stack::prepare::same_sampling(&id, &ood)?;
+    for kind in &settings.backends {
+        stack::BackendFactory::make(&AllBackends, *kind)
+            .with_context(|| format!("backend `{kind}`"))?;
     }
     let figures_dir = settings.out.join("figures");
     let models_dir = settings.out.join("models");
@@ -136,12 +101,19 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
     }
     let steps = settings.backends.len() * (1 + settings.predictors.len() * (2 + Metric::ALL.len()));
     let bar = progress(steps as u64);
-    let learned = settings.predictors.iter().any(|p| p != "cv");
+    let learned = settings.predictors.iter().any(|p| p.is_learned());
     let mut stacks = Vec::new();
     let mut failures = Vec::new();
-    for backend in &settings.backends {
+    for &backend in &settings.backends {
         stage(&bar, format!("{backend}: recording open-loop traffic"));
-        let recordings = match stack::record(backend, &id, &ood, &settings.stack, learned) {
+        let recordings = match reproduction::record(
+            &AllBackends,
+            backend,
+            &id,
+            &ood,
+            &settings.stack,
+            learned,
+        ) {
             Ok(r) => r,
             Err(e) => {
                 let failure = format!("{backend}: recording traffic: {e:#}");
@@ -152,7 +124,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
             }
         };
         bar.inc(1);
-        for predictor in &settings.predictors {
+        for &predictor in &settings.predictors {
             stage(
                 &bar,
                 format!("{backend}/{predictor}: training, Table 6, pools"),
@@ -242,7 +214,7 @@ fn summary_line(r: &StackReport) -> String {
         .metrics
         .iter()
         .filter_map(|m| {
-            let mix = m.curves.iter().find(|c| c.detector == "mix")?;
+            let mix = m.curves.iter().find(|c| c.detector == DetectorKind::Mix)?;
             let p = mix
                 .points
                 .iter()
@@ -262,29 +234,30 @@ fn summary_line(r: &StackReport) -> String {
 #[allow(clippy::too_many_arguments)]
 fn one_stack(
     settings: &Settings,
-    backend: &str,
-    kind: &str,
+    backend: BackendKind,
+    kind: PredictorKind,
     id: &Scenario,
     ood: &Scenario,
-    recordings: &stack::Recordings,
+    recordings: &Recordings,
     figures_dir: &Path,
     models_dir: &Path,
     bar: &ProgressBar,
 ) -> anyhow::Result<StackReport> {
-    let trained = stack::train(backend, kind, id, recordings, &settings.stack, models_dir)?;
+    let trained = reproduction::train(backend, kind, id, recordings, &settings.stack, models_dir)?;
     let predictor = trained.predictor.as_ref();
-    let experiment = stack::experiment(&recordings.table6, id)?;
-    let table6 = stack::table6(
+    let experiment = reproduction::experiment(&recordings.table6, id)?;
+    let table6 = reproduction::table6(
         predictor,
         &recordings.table6,
         settings.stack.table6_windows,
         &experiment,
         id,
     )?;
-    let pools = stack::pools(recordings, predictor, &experiment)?;
+    let pools = reproduction::pools(recordings, predictor, &experiment)?;
     bar.inc(1);
     stage(bar, format!("{backend}/{kind}: closed loop"));
-    let loops = stack::closed_loops(
+    let loops = reproduction::closed_loops(
+        &AllBackends,
         backend,
         predictor,
         &pools,
@@ -308,8 +281,8 @@ fn one_stack(
     }
     figures::fig9(figures_dir, &label, &metrics, settings.delays.mtfa)?;
     Ok(StackReport {
-        backend: backend.to_owned(),
-        predictor: kind.to_owned(),
+        backend,
+        predictor: kind,
         validation_ade_m: trained.validation_ade_m,
         table6,
         pool_sources: pools.sources.clone(),
@@ -319,11 +292,11 @@ fn one_stack(
 
 fn one_metric(
     settings: &Settings,
-    pools: &testbed::CalibrationPools,
+    pools: &CalibrationPools,
     metric: Metric,
     id: &Scenario,
     ood: &Scenario,
-    loops: &stack::LoopRuns,
+    loops: &LoopRuns,
 ) -> anyhow::Result<(MetricReport, figures::Extras)> {
     let pre_streams = Pools::streams(&pools.id.pre, metric);
     let post_streams = Pools::streams(&pools.ood.post, metric);
@@ -395,7 +368,7 @@ fn recorded_delays(
         let cal = calibrate(&det, &pre, settings.mtfa, &mtfa_mc)?;
         let wadd = wadds(&det, &pre, &post, &[cal.threshold], &delay_mc)?[0];
         out.push(RecordedDelay {
-            detector: kind.name(),
+            detector: kind,
             threshold: cal.threshold,
             mtfa: cal.mtfa.into(),
             wadd: wadd.into(),
@@ -404,9 +377,9 @@ fn recorded_delays(
     Ok(out)
 }
 
-fn loop_report(loops: &stack::LoopRuns, ood: &Scenario) -> LoopReport {
+fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
     let first = loops.ood.first();
-    let names: Vec<&'static str> = first
+    let names: Vec<DetectorKind> = first
         .map(|r| r.detectors.iter().map(|d| d.detector).collect())
         .unwrap_or_default();
     let detectors = names
@@ -439,11 +412,7 @@ fn loop_report(loops: &stack::LoopRuns, ood: &Scenario) -> LoopReport {
         })
         .collect();
     let open_loop = loops.ood.iter().any(|r| r.open_loop);
-    let policies: &[&'static str] = if open_loop {
-        &[]
-    } else {
-        &["monitor", "never", "oracle"]
-    };
+    let policies: &[Handover] = if open_loop { &[] } else { &Handover::ALL };
     let outcomes = policies
         .iter()
         .copied()
@@ -451,7 +420,7 @@ fn loop_report(loops: &stack::LoopRuns, ood: &Scenario) -> LoopReport {
             let runs = loops
                 .ood
                 .iter()
-                .flat_map(|r| r.outcomes.iter().filter(|o| o.handover.name() == policy));
+                .flat_map(|r| r.outcomes.iter().filter(|o| o.handover == policy));
             let (mut collisions, mut hard_brakes, mut false_handovers) = (0, 0, 0);
             for o in runs {
                 collisions += o.collisions;
@@ -466,10 +435,10 @@ fn loop_report(loops: &stack::LoopRuns, ood: &Scenario) -> LoopReport {
             }
         })
         .collect();
-    let mix = |r: &sim::experiment::ExperimentResult| {
+    let mix = |r: &stack::experiment::ExperimentResult| {
         r.detectors
             .iter()
-            .find(|d| d.detector == "mix")
+            .find(|d| d.detector == DetectorKind::Mix)
             .and_then(|d| d.alarm_s)
     };
     LoopReport {

@@ -92,7 +92,7 @@ impl KlTerms {
 #[derive(Debug, Clone, Serialize)]
 pub struct LlrRow {
     /// CUSUM variant.
-    pub detector: &'static str,
+    pub detector: detector::DetectorKind,
     /// E_f[log L̂] (Table 8a).
     pub pre_mean: Value,
     /// Var_f[log L̂] (Table 9a).
@@ -125,7 +125,7 @@ pub fn llr_rows(f: &Gmm, g: &Gmm, kl: &KlTerms) -> anyhow::Result<Vec<LlrRow>> {
         let c = correctness(cusum.log_likelihood_ratio(), f, g);
         let (table7_pre, table7_post) = kl.table7(kind).unwrap_or((f64::NAN, f64::NAN));
         rows.push(LlrRow {
-            detector: kind.name(),
+            detector: kind,
             pre_mean: c.pre.mean.into(),
             pre_variance: c.pre.variance.into(),
             post_mean: c.post.mean.into(),

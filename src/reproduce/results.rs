@@ -5,16 +5,16 @@ use serde::Serialize;
 
 use super::delays::{DetectorCurve, RobustRow};
 use super::models::{ComponentJson, KlTerms, LlrRow};
-use super::stack::Table6;
 use crate::output::EstimateJson;
+use stack::reproduction::Table6;
 
 /// One backend × predictor.
 #[derive(Debug, Serialize)]
 pub struct StackReport {
     /// Backend.
-    pub backend: String,
+    pub backend: sim::BackendKind,
     /// Predictor.
-    pub predictor: String,
+    pub predictor: predict::PredictorKind,
     /// Validation ADE of a learned predictor and of constant velocity (m).
     pub validation_ade_m: Option<(f64, f64)>,
     /// Table 6.
@@ -64,7 +64,7 @@ pub struct MetricReport {
 #[derive(Debug, Serialize)]
 pub struct RecordedDelay {
     /// Detector.
-    pub detector: &'static str,
+    pub detector: detector::DetectorKind,
     /// Threshold calibrated on blocks of the ID streams.
     pub threshold: f64,
     /// MTFA achieved.
@@ -100,7 +100,7 @@ pub struct LoopReport {
 #[derive(Debug, Serialize)]
 pub struct LoopDelay {
     /// Detector.
-    pub detector: &'static str,
+    pub detector: detector::DetectorKind,
     /// Runs alarmed at or after the onset.
     pub detected: usize,
     /// Runs alarmed before it (false alarms).
@@ -117,7 +117,7 @@ pub struct LoopDelay {
 #[derive(Debug, Serialize)]
 pub struct PolicyOutcome {
     /// `monitor`, `never` or `oracle`.
-    pub policy: &'static str,
+    pub policy: stack::closed_loop::Handover,
     /// Collisions.
     pub collisions: u32,
     /// Hard brakes.

@@ -17,26 +17,24 @@ use std::ffi::CString;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyModule};
-use scenarios::{Deviation, DeviationKind, EGO_ID, Road, Scenario, Side};
+use scenarios::{Deviation, DeviationKind, EGO_ID, HighwayEnvId, Road, Scenario, Side};
 use sim::{AgentState, BackendError, EgoCommand, Frame, LaneId, Size, TrafficBackend};
 
 use crate::error::{BridgeError, PyContext};
-use crate::options::Options;
 use crate::plan::{Segment, plan};
 use crate::python;
 use crate::world::{Action, Active, LaneTable, Longitudinal, longitudinal, wrap_angle};
 
-const NAME: &str = "highway-env";
+pub(crate) const NAME: &str = "highway-env";
+
+/// A lateral move within this of a lane width is one whole lane change.
+const LANE_WIDTH_TOLERANCE_M: f64 = 1e-9;
 const GLUE: &str = include_str!("glue.py");
 
 /// The error of a call before `reset` started a simulation.
 const NOT_STARTED: BridgeError = BridgeError::NotStarted {
     backend: "highway-env",
 };
-/// Environment ids for straight roads.
-const HIGHWAY_ENVS: &[&str] = &["highway-v0", "highway-fast-v0"];
-/// Environment ids for intersections.
-const INTERSECTION_ENVS: &[&str] = &["intersection-v2", "intersection-v1", "intersection-v0"];
 
 type LaneIndex = (String, String, i64);
 
@@ -75,10 +73,7 @@ impl std::fmt::Debug for HighwayEnvBackend {
 }
 
 fn external(e: BridgeError) -> BackendError {
-    BackendError::External {
-        backend: NAME,
-        message: e.to_string(),
-    }
+    e.into_backend(NAME)
 }
 
 fn unsupported(reason: String) -> BackendError {
@@ -101,32 +96,29 @@ impl HighwayEnvBackend {
     }
 
     fn start(&mut self, scenario: &Scenario) -> Result<(), BackendError> {
-        let options = Options::new(
-            NAME,
-            "backend.highway_env",
-            scenario.backends().highway_env.as_ref(),
-            &["env"],
-        )?;
         let world = sim::backend::simulated(NAME, scenario)?;
         let road = &world.road;
-        let (family, layout, length_m, limit) = match road {
+        let (layout, length_m, limit) = match road {
             Road::Straight(r) if r.periodic => {
                 return Err(unsupported("periodic roads".into()));
             }
-            Road::Straight(r) => (HIGHWAY_ENVS, "straight", r.length_m, r.speed_limit_mps),
-            Road::Intersection(r) => (
-                INTERSECTION_ENVS,
-                "intersection",
-                r.arm_length_m,
-                r.speed_limit_mps,
-            ),
+            Road::Straight(r) => ("straight", r.length_m, r.speed_limit_mps),
+            Road::Intersection(r) => ("intersection", r.arm_length_m, r.speed_limit_mps),
             Road::StraightToIntersection(_) => {
                 return Err(unsupported(
                     "straight-to-intersection roads (highway-env has no such environment)".into(),
                 ));
             }
         };
-        let env_id = options.choice("env", family)?.unwrap_or(family[0]);
+        // `[backend.highway_env] env` was validated with the scenario: it is of the
+        // road's family.
+        let env_id = scenario
+            .backends()
+            .highway_env
+            .env
+            .or_else(|| HighwayEnvId::default_for(road))
+            .ok_or_else(|| unsupported(format!("layout `{}`", road.layout_name())))?
+            .name();
         let hz = 1.0 / scenario.step_s();
         if (hz - hz.round()).abs() > 1e-6 {
             return Err(unsupported(format!(
@@ -377,7 +369,8 @@ impl HighwayEnvBackend {
                         .and_then(|v| v.setattr("brake_mps2", py.None()))
                         .py_context(py, "ending braking"),
                     (Action::Lateral { total_m }, Some((lane, reached))) => {
-                        let changed = (total_m.abs() - s.lane_width_m).abs() < 1e-9;
+                        let changed =
+                            (total_m.abs() - s.lane_width_m).abs() < LANE_WIDTH_TOLERANCE_M;
                         let (lane, offset) = if changed {
                             let next = lane.2 + total_m.signum() as i64;
                             ((lane.0, lane.1, next), reached - total_m)
@@ -399,8 +392,8 @@ impl HighwayEnvBackend {
 }
 
 impl TrafficBackend for HighwayEnvBackend {
-    fn name(&self) -> &'static str {
-        NAME
+    fn kind(&self) -> sim::BackendKind {
+        sim::BackendKind::HighwayEnv
     }
 
     fn reset(&mut self, scenario: &Scenario) -> Result<(), BackendError> {

@@ -10,19 +10,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use scenarios::{Arm, EGO_ID, Road, Scenario, Simulated, Turn};
+use scenarios::{Arm, EGO_ID, Road, Scenario, Simulated, SumoJunction, Turn};
 use sim::network::STOP_LINE_SETBACK_M;
 
 use crate::error::BridgeError;
 use crate::plan::{Planned, Segment, segment_length_m};
-
-/// Junction control at the intersection centre (`[backend.sumo] junction`).
-pub(crate) const JUNCTION_TYPES: &[&str] = &[
-    "priority",
-    "traffic_light",
-    "right_before_left",
-    "allway_stop",
-];
 
 /// Half size of the intersection box, from the centre to the start of each arm.
 pub(crate) fn box_half_m(lanes: u32, lane_width_m: f64) -> f64 {
@@ -95,8 +87,9 @@ pub(crate) fn route(road: &Road, v: &Planned) -> Vec<String> {
 pub(crate) fn network_xml(
     scenario: &Scenario,
     world: &Simulated,
-    junction: &str,
+    junction: SumoJunction,
 ) -> (String, String) {
+    let junction = junction.name();
     let road = &world.road;
     let (n, w) = (road.lanes(), road.lane_width_m());
     let runout_m = 100.0 + scenario.duration_s() * 40.0;
@@ -232,7 +225,7 @@ pub(crate) fn routes_xml(world: &Simulated, plan: &[Planned]) -> String {
 pub(crate) fn build_network(
     scenario: &Scenario,
     world: &Simulated,
-    junction: &str,
+    junction: SumoJunction,
     dir: &Path,
     netconvert: &Path,
     sumo_home: &Path,
@@ -300,7 +293,7 @@ mod tests {
     #[test]
     fn the_straight_road_puts_its_left_edge_at_lanes_times_width() {
         let s = scenarios::builtin("straight-id").unwrap().load().unwrap();
-        let (nodes, edges) = network_xml(&s, s.simulated().unwrap(), "priority");
+        let (nodes, edges) = network_xml(&s, s.simulated().unwrap(), SumoJunction::Priority);
         assert!(
             nodes.contains(r#"<node id="a" x="0" y="10.5"/>"#),
             "{nodes}"

@@ -136,12 +136,12 @@ impl Libsumo {
                 .call_method0("getAllSubscriptionResults")
                 .py_context(py, "libsumo.vehicle.getAllSubscriptionResults")?;
             let all = all.cast_into::<PyDict>().map_err(|e| {
-                BridgeError::Python(crate::PythonError {
-                    context: "libsumo.vehicle.getAllSubscriptionResults".to_owned(),
-                    exception: "TypeError".to_owned(),
-                    message: e.to_string(),
-                    traceback: String::new(),
-                })
+                BridgeError::Python(crate::PythonError::new(
+                    "libsumo.vehicle.getAllSubscriptionResults",
+                    "TypeError",
+                    e.to_string(),
+                    String::new(),
+                ))
             })?;
             let mut out = Vec::with_capacity(all.len());
             let c = self.codes;

@@ -25,7 +25,6 @@ use scenarios::{Deviation, EGO_ID, Scenario};
 use sim::{AgentState, BackendError, EgoCommand, Frame, LaneId, Size, TrafficBackend};
 
 use crate::error::BridgeError;
-use crate::options::Options;
 use crate::world::{Action, Active, LaneTable, Longitudinal, longitudinal, wrap_angle};
 use crate::{doctor, python};
 use libsumo::{Libsumo, Raw};
@@ -33,7 +32,7 @@ use lock::{Claim, SumoLock};
 
 pub(crate) use files::box_half_m;
 
-const NAME: &str = "sumo";
+pub(crate) const NAME: &str = "sumo";
 
 /// The error of a call before `reset` started a simulation.
 const NOT_STARTED: BridgeError = BridgeError::NotStarted { backend: NAME };
@@ -76,10 +75,7 @@ impl std::fmt::Debug for SumoBackend {
 }
 
 fn external(e: BridgeError) -> BackendError {
-    BackendError::External {
-        backend: NAME,
-        message: e.to_string(),
-    }
+    e.into_backend(NAME)
 }
 
 impl SumoBackend {
@@ -119,26 +115,9 @@ impl SumoBackend {
 
     fn start(&mut self, scenario: &Scenario) -> Result<(), BackendError> {
         let world = sim::backend::simulated(NAME, scenario)?;
-        let options = Options::new(
-            NAME,
-            "backend.sumo",
-            scenario.backends().sumo.as_ref(),
-            &["step_length_s", "junction"],
-        )?;
-        if let Some(step) = options.float("step_length_s")?
-            && (step - scenario.step_s()).abs() > 1e-9
-        {
-            return Err(BackendError::Unsupported {
-                backend: NAME,
-                reason: format!(
-                    "backend.sumo.step_length_s = {step} differs from scenario.step_s = {}",
-                    scenario.step_s()
-                ),
-            });
-        }
-        let junction = options
-            .choice("junction", files::JUNCTION_TYPES)?
-            .unwrap_or("priority");
+        // `[backend.sumo]` was validated with the scenario: `step_length_s`, when
+        // given, equals `scenario.step_s`, the step SUMO runs at.
+        let junction = scenario.backends().sumo.junction;
         if let scenarios::Road::Straight(r) = &world.road
             && r.periodic
         {
@@ -222,11 +201,8 @@ impl SumoBackend {
                 )
                 .map_err(external)?;
         }
-        if let Some(missing) = placed.iter().find(|id| self.frame.agent(**id).is_none()) {
-            return Err(BackendError::External {
-                backend: NAME,
-                message: format!("vehicle {missing} was not inserted at its start position"),
-            });
+        if let Some(&missing) = placed.iter().find(|id| self.frame.agent(**id).is_none()) {
+            return Err(external(BridgeError::NotInserted { agent: missing }));
         }
         Ok(())
     }
@@ -374,8 +350,8 @@ impl Drop for SumoBackend {
 }
 
 impl TrafficBackend for SumoBackend {
-    fn name(&self) -> &'static str {
-        NAME
+    fn kind(&self) -> sim::BackendKind {
+        sim::BackendKind::Sumo
     }
 
     fn reset(&mut self, scenario: &Scenario) -> Result<(), BackendError> {
@@ -395,12 +371,7 @@ impl TrafficBackend for SumoBackend {
             return Err(BackendError::NotReset);
         };
         if !s.lock.is_current() {
-            return Err(BackendError::External {
-                backend: NAME,
-                message: "the simulation was closed: another SUMO backend of this thread was \
-                          reset (libsumo runs one simulation per process)"
-                    .into(),
-            });
+            return Err(external(BridgeError::SimulationTakenOver));
         }
         self.apply().map_err(external)?;
         self.advance().map_err(external)?;

@@ -360,3 +360,14 @@ pub fn cv_error_m(run: &Run, horizon_s: f64, every_s: f64, radius_m: f64) -> f64
     assert!(n > 50, "only {n} forecasts");
     sum / n as f64
 }
+
+/// The error and its sources, as the command line prints them (`a: b: c`).
+pub fn chain(err: &dyn std::error::Error) -> String {
+    let mut text = err.to_string();
+    let mut next = err.source();
+    while let Some(e) = next {
+        text = format!("{text}: {e}");
+        next = e.source();
+    }
+    text
+}

@@ -3,7 +3,7 @@
 
 use scenarios::EGO_ID;
 
-use super::World;
+use super::world::World;
 use crate::backend::EgoCommand;
 use crate::idm::{Leader, MAX_BRAKING_MPS2, idm_accel};
 use crate::network::{LaneIndex, LaneKind};

@@ -3,8 +3,8 @@
 
 use scenarios::{EGO_ID, Side, Turn};
 
-use super::World;
 use super::vehicle::Ramp;
+use super::world::World;
 use crate::idm::{Leader, MobilInputs, idm_accel, mobil_accepts};
 use crate::network::{LaneIndex, LaneKind};
 

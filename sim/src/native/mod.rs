@@ -6,198 +6,27 @@
 //! seed give bit-identical frames.
 
 mod follow;
+mod inflow;
 mod lane_change;
 mod populate;
 mod right_of_way;
 mod vehicle;
+mod world;
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
-use scenarios::{Deviation, DeviationKind, DriverParams, EGO_ID, Scenario, Side, Traffic};
+use scenarios::{Deviation, Scenario};
 
 use crate::backend::{BackendError, EgoCommand, TrafficBackend};
-use crate::frame::{AgentId, AgentState, Frame, LaneId, Size};
-use crate::geometry::{Vec2, wrap_angle};
-use crate::network::{LaneKind, Network};
-use populate::Inflow;
-use vehicle::{Ramp, Vehicle};
+use crate::frame::{AgentId, Frame, LaneId, Size};
+use crate::geometry::Vec2;
+use crate::network::Network;
+pub use world::NativeStats;
+use world::World;
 
 /// Centre lines of two connectors closer than this conflict: the widest vehicle
 /// plus a margin.
 const CONFLICT_MARGIN_M: f64 = 0.8;
-
-/// Counters of one run of the native simulator.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct NativeStats {
-    /// Vehicles put into the world, including the ego and placed agents.
-    pub spawned: u64,
-    /// Vehicles that left at the end of the road.
-    pub exited: u64,
-    /// Arrivals turned away because their entry stayed blocked.
-    pub turned_away: u64,
-    /// Lane changes (discretionary and forced).
-    pub lane_changes: u64,
-    /// Behavioural deviations executed.
-    pub deviations: u64,
-    /// Vehicle-steps simulated (vehicles present summed over steps).
-    pub vehicle_steps: u64,
-    /// When the ego's centre first entered an intersection connector.
-    pub ego_entered_intersection_s: Option<f64>,
-}
-
-/// The state of a running world.
-pub(crate) struct World {
-    network: Network,
-    junction: bool,
-    lanes_per_direction: u32,
-    params: DriverParams,
-    traffic: Traffic,
-    vehicles: Vec<Vehicle>,
-    order: Vec<Vec<usize>>,
-    /// Per lane: vehicles changing away from it whose bodies are still partly in it.
-    ghosts: Vec<Vec<usize>>,
-    step: u64,
-    step_s: f64,
-    rng: Pcg64,
-    inflow: Vec<Inflow>,
-    inflow_rate_per_s: f64,
-    next_id: AgentId,
-    ego_command: EgoCommand,
-    frame: Frame,
-    stats: NativeStats,
-}
-
-impl World {
-    fn time_s(&self) -> f64 {
-        self.step as f64 * self.step_s
-    }
-
-    fn index_of(&self, id: AgentId) -> Option<usize> {
-        self.vehicles.binary_search_by_key(&id, |v| v.id).ok()
-    }
-
-    /// Moves vehicles past their lane ends onto the next lane, or out of the world.
-    fn transitions(&mut self) {
-        let t = self.time_s();
-        let net = &self.network;
-        for v in &mut self.vehicles {
-            while v.s_m > net.lanes[v.lane].length_m() {
-                let Some(next) = net.next_lane(v.lane, v.turn) else {
-                    // The ego never leaves: it drives on along the last heading.
-                    v.gone = v.id != EGO_ID;
-                    break;
-                };
-                v.s_m -= net.lanes[v.lane].length_m();
-                if let LaneKind::Connector { .. } = net.lanes[next].kind {
-                    v.grant.get_or_insert(next);
-                    if v.id == EGO_ID && self.stats.ego_entered_intersection_s.is_none() {
-                        self.stats.ego_entered_intersection_s = Some(t);
-                    }
-                }
-                v.lane = next;
-            }
-        }
-        let before = self.vehicles.len();
-        self.vehicles.retain(|v| !v.gone);
-        self.stats.exited += (before - self.vehicles.len()) as u64;
-        for v in &mut self.vehicles {
-            if v.lane_change.is_some_and(|r| r.done(t)) {
-                v.lane_change = None;
-                v.change_from = None;
-            }
-            if v.braking.is_some_and(|(until, _)| t >= until) {
-                v.braking = None;
-            }
-        }
-    }
-
-    fn update_frame(&mut self) {
-        let t = self.time_s();
-        self.frame.index = self.step;
-        self.frame.time_s = t;
-        self.frame.agents.clear();
-        for v in &self.vehicles {
-            let pose = self.network.lanes[v.lane].path.pose_extended(v.s_m);
-            let (offset, rate) = v.lateral(t);
-            let mut position = pose.position;
-            let mut heading = pose.heading_rad;
-            if offset != 0.0 || rate != 0.0 {
-                position = position.plus(Vec2::from_heading(heading).left().scale(offset));
-                heading = wrap_angle(heading + rate.atan2(v.speed_mps));
-            }
-            self.frame.agents.push(AgentState {
-                id: v.id,
-                x_m: position.x,
-                y_m: position.y,
-                heading_rad: heading,
-                speed_mps: v.speed_mps,
-                lane: LaneId(v.lane as u32),
-            });
-        }
-    }
-
-    fn advance(&mut self) {
-        if self.junction {
-            self.right_of_way();
-        }
-        self.accelerations();
-        self.lane_changes();
-        self.integrate();
-        self.step += 1;
-        self.transitions();
-        self.rebuild_order();
-        self.spawn();
-        self.stats.vehicle_steps += self.vehicles.len() as u64;
-        self.update_frame();
-    }
-
-    fn inject(&mut self, d: &Deviation) -> Result<(), BackendError> {
-        let t = self.time_s();
-        let i = self
-            .index_of(d.agent)
-            .ok_or(BackendError::UnknownAgent(d.agent))?;
-        match d.kind {
-            DeviationKind::LateralDrift { offset_m } => {
-                let v = &mut self.vehicles[i];
-                let (from_m, _) = v.drift.map_or((0.0, 0.0), |r| r.at(t));
-                v.drift = Some(Ramp {
-                    start_s: t,
-                    duration_s: d.duration_s,
-                    from_m,
-                    to_m: offset_m,
-                });
-            }
-            DeviationKind::Braking { decel_mps2 } => {
-                self.vehicles[i].braking = Some((t + d.duration_s, decel_mps2));
-            }
-            DeviationKind::LateLaneChange { direction } => {
-                let target =
-                    self.neighbour(i, direction)
-                        .ok_or_else(|| BackendError::NotApplicable {
-                            agent: d.agent,
-                            kind: d.kind.name(),
-                            reason: format!(
-                                "no lane to the {} of `{}`",
-                                if direction == Side::Left {
-                                    "left"
-                                } else {
-                                    "right"
-                                },
-                                self.network.lanes[self.vehicles[i].lane].name
-                            ),
-                        })?;
-                let slot = self.slot_in(target, i);
-                self.change_lane(i, target, slot, d.duration_s);
-            }
-            DeviationKind::HistoryPerturbation { .. } => {
-                return Err(BackendError::NotBehavioural(d.kind.name()));
-            }
-        }
-        self.vehicles[i].scripted = true;
-        self.stats.deviations += 1;
-        Ok(())
-    }
-}
 
 /// The native traffic simulator behind the [`TrafficBackend`] trait.
 #[derive(Default)]
@@ -250,8 +79,8 @@ impl NativeBackend {
 }
 
 impl TrafficBackend for NativeBackend {
-    fn name(&self) -> &'static str {
-        "native"
+    fn kind(&self) -> crate::BackendKind {
+        crate::BackendKind::Native
     }
 
     fn reset(&mut self, scenario: &Scenario) -> Result<(), BackendError> {

@@ -8,29 +8,13 @@ use rand::Rng;
 use rand_distr::{Exp1, StandardNormal};
 use scenarios::{Arm, Placement, Simulated, Turn};
 
-use super::World;
 use super::follow::STOP_MARGIN_M;
+use super::inflow::{Arrival, Inflow};
 use super::vehicle::Vehicle;
+use super::world::World;
 use crate::backend::BackendError;
 use crate::frame::AgentId;
 use crate::network::{LaneIndex, LaneKind, Network};
-
-/// A vehicle that has arrived at an entry and waits for room.
-#[derive(Clone, Debug)]
-pub(crate) struct Arrival {
-    desired_mps: f64,
-    length_m: f64,
-    width_m: f64,
-    turn: Turn,
-}
-
-/// The inflow stream of one group of entry lanes.
-#[derive(Clone, Debug)]
-pub(crate) struct Inflow {
-    lanes: Vec<LaneIndex>,
-    next_arrival_s: f64,
-    queue: VecDeque<Arrival>,
-}
 
 /// Arrivals waiting beyond this many are turned away (and counted).
 const MAX_QUEUE: usize = 50;

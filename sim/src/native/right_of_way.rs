@@ -16,8 +16,8 @@
 //! a cycle, and a vehicle only enters a zone after every conflicting vehicle ahead
 //! of it in that zone has left it.
 
-use super::World;
 use super::vehicle::Yield;
+use super::world::World;
 use crate::network::{LaneIndex, LaneKind};
 
 /// Extra time the requester must have cleared a zone before a holder could reach it.

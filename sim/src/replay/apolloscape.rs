@@ -13,8 +13,8 @@ use std::path::Path;
 use crate::frame::Size;
 use crate::trajectories::{TrajectoryError, parse_finite};
 
-use super::ReplayError;
-use super::table::{Row, Table};
+use super::error::ReplayError;
+use super::table::{Row, Table, open};
 
 /// Time between two ApolloScape frames.
 pub(crate) const STEP_S: f64 = 0.5;
@@ -67,7 +67,7 @@ pub(crate) fn read(
         column,
         message,
     };
-    for (n, text) in super::open(path)?.lines().enumerate() {
+    for (n, text) in open(path)?.lines().enumerate() {
         let line = n + 1;
         let text = text.map_err(|source| TrajectoryError::Io {
             file: file.clone(),

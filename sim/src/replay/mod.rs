@@ -23,74 +23,20 @@
 //! so a run written by `oodwatch run` replays with bit-identical frames.
 
 mod apolloscape;
+pub(crate) mod error;
 mod ngsim;
 mod oodwatch;
 mod table;
 
+pub use error::ReplayError;
+
 use std::collections::BTreeMap;
-use std::io::BufReader;
-use std::path::Path;
 
 use scenarios::{Deviation, DeviationKind, EGO_ID, Monitor, Replay, ReplayFormat, Scenario};
 
 use crate::backend::{BackendError, EgoCommand, TrafficBackend};
 use crate::frame::{AgentId, Frame, LaneId, Size};
-use crate::trajectories::TrajectoryError;
-use table::{Table, Tracks};
-
-/// Recording times closer than this are the same instant.
-const TIME_TOLERANCE_S: f64 = 1e-6;
-
-/// Why a recording cannot be replayed.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ReplayError {
-    /// The file cannot be read, or a line does not follow the layout (the error
-    /// names the file and the line).
-    #[error(transparent)]
-    Rows(#[from] TrajectoryError),
-    /// An agent appears twice in one frame.
-    #[error(
-        "{file}:{line}: agent {agent} appears a second time in frame {frame} (first on line \
-         {first_line}); a file must hold one recording (split files that hold several \
-         locations or sequences)"
-    )]
-    Duplicate {
-        /// The file.
-        file: String,
-        /// The second line.
-        line: usize,
-        /// The first line.
-        first_line: usize,
-        /// The agent.
-        agent: AgentId,
-        /// The frame number.
-        frame: i64,
-    },
-    /// The recording does not fit what the scenario asks of it.
-    #[error("{file}: {field}: {message}")]
-    Mismatch {
-        /// The data file.
-        file: String,
-        /// The scenario field concerned, e.g. `replay.start_s`.
-        field: &'static str,
-        /// What does not fit.
-        message: String,
-    },
-}
-
-/// Opens a data file for reading.
-fn open(path: &Path) -> Result<BufReader<std::fs::File>, ReplayError> {
-    std::fs::File::open(path)
-        .map(BufReader::new)
-        .map_err(|source| {
-            TrajectoryError::Io {
-                file: path.display().to_string(),
-                source,
-            }
-            .into()
-        })
-}
+use table::{TIME_TOLERANCE_S, Table, Tracks};
 
 /// A recording as read for one [`Replay`]: its frames by number and how to time
 /// them.
@@ -189,8 +135,8 @@ fn named_agents(scenario: &Scenario) -> Vec<(&'static str, AgentId)> {
 }
 
 impl TrafficBackend for ReplayBackend {
-    fn name(&self) -> &'static str {
-        "replay"
+    fn kind(&self) -> crate::BackendKind {
+        crate::BackendKind::Replay
     }
 
     fn reset(&mut self, scenario: &Scenario) -> Result<(), BackendError> {

@@ -10,15 +10,14 @@
 //! `y = −Local_X · 0.3048`. Headings are not recorded: they come from the
 //! displacement between neighbouring frames.
 
-use std::io::BufRead;
 use std::ops::RangeInclusive;
 use std::path::Path;
 
 use crate::frame::Size;
-use crate::trajectories::{TrajectoryError, parse, parse_finite};
+use crate::trajectories::{CsvRecords, TrajectoryError, parse, parse_finite};
 
-use super::ReplayError;
-use super::table::{Row, Table};
+use super::error::ReplayError;
+use super::table::{Row, Table, open};
 
 /// Metres per foot.
 pub(crate) const M_PER_FT: f64 = 0.3048;
@@ -38,7 +37,8 @@ const COLUMNS: [&str; 8] = [
     "Lane_ID",
 ];
 
-/// Reads `path`, keeping the rows of the frames in `keep`.
+/// Reads `path`, keeping the rows of the frames in `keep`. Fields may be quoted;
+/// blank lines are skipped.
 ///
 /// # Errors
 ///
@@ -56,51 +56,57 @@ pub(crate) fn read(path: &Path, keep: RangeInclusive<i64>) -> Result<Table, Repl
         column,
         message,
     };
-    let mut columns = [0usize; COLUMNS.len()];
-    let mut width = 0;
-    for (n, text) in super::open(path)?.lines().enumerate() {
-        let line = n + 1;
-        let text = text.map_err(|source| TrajectoryError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        let text = text.trim_end();
+    let mut records = CsvRecords::new(open(path)?, &file);
+    // The header is the first line: none when the file starts with a blank line.
+    let header = records.next_record()?.map(|(line, header)| {
+        let names = header.iter().map(|c| c.trim().to_lowercase());
         if line == 1 {
-            let names: Vec<String> = text.split(',').map(|c| c.trim().to_lowercase()).collect();
-            for (slot, wanted) in columns.iter_mut().zip(COLUMNS) {
-                *slot = names
-                    .iter()
-                    .position(|c| *c == wanted.to_lowercase())
-                    .ok_or_else(|| {
-                        bad(
-                            1,
-                            "header",
-                            format!(
-                                "no column `{wanted}` (an NGSIM trajectory CSV starts with a header naming {})",
-                                COLUMNS.join(", ")
-                            ),
-                        )
-                    })?;
-            }
-            width = names.len();
+            names.collect()
+        } else {
+            Vec::new()
+        }
+    });
+    let names: Vec<String> = match header {
+        Some(names) => names,
+        None if records.bytes_read() == 0 => {
+            return Err(bad(1, "header", "the file is empty".to_owned()).into());
+        }
+        None => Vec::new(),
+    };
+    let mut columns = [0usize; COLUMNS.len()];
+    for (slot, wanted) in columns.iter_mut().zip(COLUMNS) {
+        *slot = names
+            .iter()
+            .position(|c| *c == wanted.to_lowercase())
+            .ok_or_else(|| {
+                bad(
+                    1,
+                    "header",
+                    format!(
+                        "no column `{wanted}` (an NGSIM trajectory CSV starts with a header naming {})",
+                        COLUMNS.join(", ")
+                    ),
+                )
+            })?;
+    }
+    let width = names.len();
+    while let Some((line, record)) = records.next_record()? {
+        // A line of white space is blank.
+        if record.len() == 1 && record[0].trim().is_empty() {
             continue;
         }
-        if text.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
-        if fields.len() != width {
+        if record.len() != width {
             return Err(bad(
                 line,
                 "row",
                 format!(
                     "expected {width} fields as in the header, found {}",
-                    fields.len()
+                    record.len()
                 ),
             )
             .into());
         }
-        let get = |i: usize| fields[columns[i]];
+        let get = |i: usize| record[columns[i]].trim();
         let id: u32 = parse(get(0)).map_err(|m| bad(line, COLUMNS[0], m))?;
         let frame: i64 = parse(get(1)).map_err(|m| bad(line, COLUMNS[1], m))?;
         let number = |i: usize| parse_finite(get(i)).map_err(|m| bad(line, COLUMNS[i], m));
@@ -139,9 +145,6 @@ pub(crate) fn read(path: &Path, keep: RangeInclusive<i64>) -> Result<Table, Repl
                 width_m: width_ft * M_PER_FT,
             }),
         });
-    }
-    if width == 0 {
-        return Err(bad(1, "header", "the file is empty".to_owned()).into());
     }
     Ok(table)
 }

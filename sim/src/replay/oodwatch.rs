@@ -7,8 +7,8 @@ use std::path::Path;
 
 use crate::trajectories::Trajectories;
 
-use super::table::{Row, Table};
-use super::{ReplayError, TIME_TOLERANCE_S};
+use super::error::ReplayError;
+use super::table::{Row, TIME_TOLERANCE_S, Table};
 
 /// An oodwatch `trajectories.csv`: its frame step is the spacing of its frame
 /// times, which must be even.

@@ -1,13 +1,33 @@
 //! The rows every reader produces, and what is made of them: per-agent tracks with
 //! single missing frames filled in, heading and speed derived where the layout has
-//! none, and frames by number.
+//! none, and frames by number. Also what every reader shares: opening a file and
+//! the tolerance of recording times.
 
 use std::collections::BTreeMap;
+use std::io::BufReader;
+use std::path::Path;
 
 use crate::frame::{AgentId, AgentState, LaneId, Size};
 use crate::geometry::wrap_angle;
+use crate::trajectories::TrajectoryError;
 
-use super::ReplayError;
+use super::error::ReplayError;
+
+/// Recording times closer than this are the same instant.
+pub(crate) const TIME_TOLERANCE_S: f64 = 1e-6;
+
+/// Opens a data file for reading.
+pub(crate) fn open(path: &Path) -> Result<BufReader<std::fs::File>, ReplayError> {
+    std::fs::File::open(path)
+        .map(BufReader::new)
+        .map_err(|source| {
+            TrajectoryError::Io {
+                file: path.display().to_string(),
+                source,
+            }
+            .into()
+        })
+}
 
 /// Below this displacement between two frames a heading is not derived from the
 /// positions (measurement noise of a standing vehicle would make it up).

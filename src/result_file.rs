@@ -1,0 +1,299 @@
+//! The JSON files a run leaves: `result.json` (what the run measured, with its
+//! calibration) and `summary.json` (what ran), each a serde type with a
+//! `schema_version`.
+//!
+//! Both are written through `serde_json::Value`, whose maps keep their keys in
+//! alphabetical order, so a file's layout does not depend on field order here.
+
+use detector::{DetectorKind, Gmm};
+use predict::{Metric, PredictorKind};
+use scenarios::Scenario;
+use serde::Serialize;
+use sim::BackendKind;
+use stack::closed_loop::Outcome;
+use stack::experiment::{DetectorResult, ExperimentResult};
+use stack::prepare::Prepared;
+
+/// The version of the layout of `result.json` and `summary.json`; raised when a
+/// field changes meaning or goes.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// The name of a run's result file, for `run` and for each run of a batch.
+pub const RESULT_FILE: &str = "result.json";
+
+/// One mixture component.
+#[derive(Debug, Serialize)]
+pub struct Component {
+    /// Weight.
+    pub weight: f64,
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub sd: f64,
+}
+
+fn components(g: &Gmm) -> Vec<Component> {
+    g.components()
+        .iter()
+        .map(|c| Component {
+            weight: c.weight,
+            mean: c.gaussian.mean(),
+            sd: c.gaussian.sd(),
+        })
+        .collect()
+}
+
+/// One calibrated detector.
+#[derive(Debug, Serialize)]
+pub struct CalibratedDetector {
+    /// The detector.
+    pub detector: DetectorKind,
+    /// Its threshold.
+    pub threshold: f64,
+    /// The MTFA reached at that threshold (monitor frames).
+    pub mtfa_frames: f64,
+    /// Its standard error.
+    pub mtfa_stderr: f64,
+}
+
+/// Where a run's thresholds came from.
+#[derive(Debug, Serialize)]
+pub struct CalibrationRecord {
+    /// Scenario of the pre-change pool.
+    pub pre_source: String,
+    /// Scenario of the post-change pool.
+    pub post_source: String,
+    /// Errors in the pre-change pool.
+    pub pre_pool: usize,
+    /// Errors in the post-change pool.
+    pub post_pool: usize,
+    /// The fitted pre-change mixture.
+    pub pre_mixture: Vec<Component>,
+    /// The fitted post-change mixture.
+    pub post_mixture: Vec<Component>,
+    /// Every detector's threshold.
+    pub detectors: Vec<CalibratedDetector>,
+}
+
+/// `result.json`: what one run measured.
+#[derive(Debug, Serialize)]
+pub struct ResultFile<'a> {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Scenario name.
+    pub scenario: &'a str,
+    /// Seed.
+    pub seed: u64,
+    /// Backend.
+    pub backend: BackendKind,
+    /// Predictor.
+    pub predictor: PredictorKind,
+    /// The label of the predictor in a batch (kind and model file stem).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub predictor_label: Option<String>,
+    /// Metric watched.
+    pub metric: Metric,
+    /// OOD onset.
+    pub onset_s: Option<f64>,
+    /// Monitor frame step.
+    pub frame_step_s: f64,
+    /// Frames between a prediction and its score.
+    pub scoring_lag_frames: usize,
+    /// The detector that hands over.
+    pub handover_detector: DetectorKind,
+    /// Whether the run was open loop (a replay).
+    pub open_loop: bool,
+    /// The scenario's length, in a batch (its exposure).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Outcomes per handover policy.
+    pub outcomes: &'a [Outcome],
+    /// Each detector's verdict.
+    pub detectors: &'a [DetectorResult],
+    /// The calibration.
+    pub calibration: CalibrationRecord,
+}
+
+impl<'a> ResultFile<'a> {
+    /// The result file of `result`, calibrated as `prepared` says.
+    pub fn new(result: &'a ExperimentResult, prepared: &Prepared) -> Self {
+        let cal = &prepared.calibrated;
+        Self {
+            schema_version: SCHEMA_VERSION,
+            scenario: &result.scenario,
+            seed: result.seed,
+            backend: result.backend,
+            predictor: result.predictor,
+            predictor_label: None,
+            metric: result.metric,
+            onset_s: result.onset_s,
+            frame_step_s: result.frame_step_s,
+            scoring_lag_frames: result.scoring_lag_frames,
+            handover_detector: result.handover_detector,
+            open_loop: result.open_loop,
+            duration_s: None,
+            outcomes: &result.outcomes,
+            detectors: &result.detectors,
+            calibration: CalibrationRecord {
+                pre_source: cal.sources.0.clone(),
+                post_source: cal.sources.1.clone(),
+                pre_pool: cal.calibration.pool_sizes.0,
+                post_pool: cal.calibration.pool_sizes.1,
+                pre_mixture: components(&cal.calibration.pre),
+                post_mixture: components(&cal.calibration.post),
+                detectors: cal
+                    .calibration
+                    .detectors
+                    .iter()
+                    .map(|d| CalibratedDetector {
+                        detector: d.kind,
+                        threshold: d.threshold,
+                        mtfa_frames: d.mtfa.mean,
+                        mtfa_stderr: d.mtfa.stderr,
+                    })
+                    .collect(),
+            },
+        }
+    }
+}
+
+/// A deviation of the scenario, and who executes it.
+#[derive(Debug, Serialize)]
+pub struct DeviationRecord {
+    /// Start.
+    pub time_s: f64,
+    /// The deviating agent.
+    pub agent: u32,
+    /// Its kind.
+    pub kind: &'static str,
+    /// `world` (behavioural) or `monitor` (observation-level).
+    pub executed_by: &'static str,
+}
+
+/// The recording a replay played.
+#[derive(Debug, Serialize)]
+pub struct ReplayRecord {
+    /// The file.
+    pub file: String,
+    /// Its layout.
+    pub format: &'static str,
+    /// Start of the span played.
+    pub start_s: f64,
+    /// End of the span played.
+    pub end_s: f64,
+    /// The vehicle playing the ego, if any.
+    pub ego: Option<u32>,
+}
+
+/// The other files of a run.
+#[derive(Debug, Serialize)]
+pub struct FileNames {
+    /// The trajectories.
+    pub trajectories: &'static str,
+    /// The error stream.
+    pub stream: &'static str,
+    /// The result.
+    pub results: &'static str,
+}
+
+/// `summary.json`: what ran.
+#[derive(Debug, Serialize)]
+pub struct SummaryFile<'a> {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Scenario name.
+    pub scenario: &'a str,
+    /// Its description.
+    pub description: &'a str,
+    /// Backend.
+    pub backend: BackendKind,
+    /// Seed.
+    pub seed: u64,
+    /// Length.
+    pub duration_s: f64,
+    /// Simulation step.
+    pub step_s: f64,
+    /// Simulation steps.
+    pub steps: u64,
+    /// Monitor frame step.
+    pub frame_step_s: f64,
+    /// Monitor frames kept.
+    pub frames: usize,
+    /// `L_I`.
+    pub history_frames: usize,
+    /// `L_O`.
+    pub future_frames: usize,
+    /// Distinct agents seen.
+    pub agents_seen: usize,
+    /// OOD onset.
+    pub ood_onset_s: Option<f64>,
+    /// The recording of a replay.
+    pub replay: Option<ReplayRecord>,
+    /// The deviations.
+    pub deviations: Vec<DeviationRecord>,
+    /// The other files.
+    pub files: FileNames,
+}
+
+impl<'a> SummaryFile<'a> {
+    /// The summary of a run of `scenario` on `backend` that kept `frames` frames
+    /// with `agents_seen` distinct agents.
+    pub fn new(
+        scenario: &'a Scenario,
+        backend: BackendKind,
+        frames: usize,
+        agents_seen: usize,
+    ) -> Self {
+        let s = scenario.sampling();
+        Self {
+            schema_version: SCHEMA_VERSION,
+            scenario: scenario.name(),
+            description: scenario.description(),
+            backend,
+            seed: scenario.seed(),
+            duration_s: scenario.duration_s(),
+            step_s: scenario.step_s(),
+            steps: scenario.steps(),
+            frame_step_s: s.frame_step_s,
+            frames,
+            history_frames: s.history_frames,
+            future_frames: s.future_frames,
+            agents_seen,
+            ood_onset_s: scenario.ood_onset_s(),
+            replay: scenario.replay().map(|r| ReplayRecord {
+                file: r.file.display().to_string(),
+                format: r.format.name(),
+                start_s: r.start_s,
+                end_s: r.end_s,
+                ego: r.ego,
+            }),
+            deviations: scenario
+                .deviations()
+                .iter()
+                .map(|d| DeviationRecord {
+                    time_s: d.time_s,
+                    agent: d.agent,
+                    kind: d.kind.name(),
+                    executed_by: if d.kind.is_behavioural() {
+                        "world"
+                    } else {
+                        "monitor"
+                    },
+                })
+                .collect(),
+            files: FileNames {
+                trajectories: "trajectories.csv",
+                stream: "stream.csv",
+                results: RESULT_FILE,
+            },
+        }
+    }
+}
+
+/// `value` as pretty JSON with a final newline, keys in alphabetical order.
+///
+/// # Errors
+/// A value serde cannot represent (a non-string map key).
+pub fn to_json(value: &impl Serialize) -> serde_json::Result<String> {
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(value)?)? + "\n")
+}

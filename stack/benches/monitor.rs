@@ -1,0 +1,101 @@
+//! Cost of one monitor frame with 100 monitored agents: constant-velocity
+//! predictions, the three error metrics, and the six detectors (one per metric
+//! slot, two slots per metric).
+//!
+//! `cargo bench -p sim --bench monitor`
+
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use detector::{AnyDetector, DetectorKind, DetectorOptions, Gaussian, Gmm};
+use predict::{ConstantVelocity, Metric};
+use sim::{AgentState, Frame, LaneId};
+use stack::monitor::{DetectorSlot, Monitor, MonitorConfig, Watch};
+
+fn frames(agents: u32, count: u64) -> Vec<Frame> {
+    (0..count)
+        .map(|k| {
+            let t = k as f64 * 0.5;
+            let mut list = vec![AgentState {
+                id: 0,
+                x_m: 12.0 * t,
+                y_m: 0.0,
+                heading_rad: 0.0,
+                speed_mps: 24.0,
+                lane: LaneId(0),
+            }];
+            list.extend((1..=agents).map(|id| {
+                let lane = f64::from(id % 4);
+                let v = 20.0 + f64::from(id % 7);
+                // A gentle weave, so that errors are not all zero.
+                let y = 3.5 * lane + 0.3 * (0.4 * t + f64::from(id)).sin();
+                AgentState {
+                    id,
+                    x_m: f64::from(id) * 3.0 + v * t,
+                    y_m: y,
+                    heading_rad: 0.0,
+                    speed_mps: v,
+                    lane: LaneId(0),
+                }
+            }));
+            Frame {
+                index: k,
+                time_s: t,
+                agents: list,
+            }
+        })
+        .collect()
+}
+
+fn monitor_frame(c: &mut Criterion) {
+    let f = Gmm::new([
+        (0.7, Gaussian::new(0.05, 0.03).unwrap()),
+        (0.3, Gaussian::new(0.3, 0.2).unwrap()),
+    ])
+    .unwrap();
+    let g = f.shifted(0.5).unwrap();
+    let options = DetectorOptions::default();
+    let slots: Vec<DetectorSlot> = DetectorKind::ALL
+        .into_iter()
+        .zip([
+            Metric::Ade,
+            Metric::Ade,
+            Metric::Fde,
+            Metric::Fde,
+            Metric::Rmse,
+            Metric::Rmse,
+        ])
+        .map(|(k, metric)| DetectorSlot {
+            metric,
+            detector: AnyDetector::build(k, &f, &g, &options, 1e9).unwrap(),
+        })
+        .collect();
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let config = MonitorConfig {
+        watch: Watch::Neighbours { radius_m: 1e9 },
+        predict_radius_m: 0.0,
+        slots,
+        handover_slot: Some(0),
+        perturbations: Vec::new(),
+        settle_s: 0.0,
+    };
+    let stream = frames(100, 400);
+    let mut monitor = Monitor::new(&cv, config);
+    // Warm up past the first L_I + L_O frames, so every agent predicts and scores.
+    for fr in &stream[..20] {
+        monitor.observe(fr).unwrap();
+    }
+    let mut i = 20;
+    c.bench_function("monitor_frame_100_agents_cv_3_metrics_6_detectors", |b| {
+        b.iter(|| {
+            let fr = &stream[i];
+            i = if i + 1 == stream.len() { 20 } else { i + 1 };
+            black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
+        })
+    });
+}
+
+criterion_group!(benches, monitor_frame);
+criterion_main!(benches);

@@ -1,0 +1,233 @@
+//! The two drivers of the ego: the automated one, which plans with predictions, and
+//! the human-driver model that takes over after a handover.
+//!
+//! Both look along a corridor ahead of the ego (its width plus a margin, along its
+//! heading) and follow the nearest thing in it with the Intelligent Driver Model.
+//! The automated driver fills the corridor with what it perceives now *and* with
+//! the predicted positions of its neighbours, so a prediction that drifts into the
+//! ego's path brakes the car for nothing and a prediction that misses a cut-in or a
+//! crossing brakes it late. The human sees only true states, with a reaction time,
+//! and anticipates where each neighbour goes from its true speed and turn rate
+//! (constant turn rate and velocity): unlike a predictor trained on straight roads,
+//! a human expects a turning car to keep turning.
+
+use predict::Point;
+
+use crate::monitor::AgentPrediction;
+use sim::frame::{AgentState, Frame, Size};
+
+/// Intelligent Driver Model parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Idm {
+    /// Maximum acceleration.
+    pub accel_mps2: f64,
+    /// Comfortable deceleration.
+    pub decel_mps2: f64,
+    /// Time headway.
+    pub headway_s: f64,
+    /// Standstill gap.
+    pub min_gap_m: f64,
+    /// Strongest braking the car can do.
+    pub max_brake_mps2: f64,
+}
+
+impl Idm {
+    /// The acceleration at speed `v` towards `desired`, behind a leader `gap_m` ahead
+    /// moving at `lead_mps` along the ego's heading (`None`: a free road).
+    pub fn accel(&self, v: f64, desired: f64, lead: Option<(f64, f64)>) -> f64 {
+        let free = 1.0 - (v / desired.max(0.1)).powi(4);
+        let interaction = match lead {
+            None => 0.0,
+            Some((gap_m, lead_mps)) => {
+                let dv = v - lead_mps;
+                let s_star = self.min_gap_m
+                    + (v * self.headway_s
+                        + v * dv / (2.0 * (self.accel_mps2 * self.decel_mps2).sqrt()))
+                    .max(0.0);
+                (s_star / gap_m.max(0.1)).powi(2)
+            }
+        };
+        (self.accel_mps2 * (free - interaction)).max(-self.max_brake_mps2)
+    }
+}
+
+/// The corridor the ego will drive through.
+#[derive(Debug, Clone, Copy)]
+pub struct Corridor {
+    origin: Point,
+    forward: Point,
+    half_width_m: f64,
+    length_m: f64,
+    ego_half_length_m: f64,
+}
+
+impl Corridor {
+    /// The corridor ahead of `ego` (of size `size`), `length_m` long, with `margin_m`
+    /// on each side.
+    pub fn ahead(ego: &AgentState, size: Size, length_m: f64, margin_m: f64) -> Self {
+        Self {
+            origin: Point::new(ego.x_m, ego.y_m),
+            forward: Point::new(ego.heading_rad.cos(), ego.heading_rad.sin()),
+            half_width_m: size.width_m / 2.0 + margin_m,
+            length_m,
+            ego_half_length_m: size.length_m / 2.0,
+        }
+    }
+
+    /// Distance along the corridor and whether a body of `other` size at `p` is
+    /// laterally inside it.
+    fn locate(&self, p: Point, other: Size) -> (f64, bool) {
+        let d = p.minus(self.origin);
+        let s = d.x_m * self.forward.x_m + d.y_m * self.forward.y_m;
+        let lateral = (-d.x_m * self.forward.y_m + d.y_m * self.forward.x_m).abs();
+        (s, lateral <= self.half_width_m + other.width_m / 2.0)
+    }
+
+    /// Bumper-to-bumper distance for a centre-to-centre distance `s`.
+    fn bumper_gap(&self, s: f64, other: Size) -> f64 {
+        s - self.ego_half_length_m - other.length_m / 2.0
+    }
+
+    /// The bumper-to-bumper gap to a body of `other` size at `p`, if it is in the
+    /// corridor ahead.
+    pub fn gap_to(&self, p: Point, other: Size) -> Option<f64> {
+        let (s, inside) = self.locate(p, other);
+        (s > 0.0 && s <= self.length_m && inside).then(|| self.bumper_gap(s, other))
+    }
+
+    /// Speed of a body moving by `delta` in `dt_s`, projected on the corridor.
+    pub fn along(&self, delta: Point, dt_s: f64) -> f64 {
+        (delta.x_m * self.forward.x_m + delta.y_m * self.forward.y_m) / dt_s
+    }
+
+    /// Speed of `agent` projected on the corridor.
+    pub fn speed_of(&self, agent: &AgentState) -> f64 {
+        agent.speed_mps
+            * (agent.heading_rad.cos() * self.forward.x_m
+                + agent.heading_rad.sin() * self.forward.y_m)
+    }
+}
+
+/// The nearer of two `(gap, speed)` leaders, either possibly absent.
+pub fn nearer(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+        (a, b) => a.or(b),
+    }
+}
+
+/// The nearest `(gap, speed along the corridor)` among perceived agents.
+pub fn nearest_perceived(
+    corridor: &Corridor,
+    others: impl Iterator<Item = (AgentState, Size)>,
+) -> Option<(f64, f64)> {
+    others
+        .filter_map(|(a, size)| {
+            corridor
+                .gap_to(Point::new(a.x_m, a.y_m), size)
+                .map(|g| (g, corridor.speed_of(&a)))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// Deceleration beyond which a driver no longer stops for a predicted crossing.
+const COMMIT_DECEL_MPS2: f64 = 4.0;
+
+/// The nearest `(gap, speed along the corridor)` implied by predictions.
+///
+/// Each neighbour that is ahead of the ego now is followed into the future: its
+/// predicted position `τ` seconds ahead (still in the future, `elapsed_s` after the
+/// frame the predictions were made on), if laterally inside the corridor, is a
+/// leader whose gap is measured from where the ego itself will be then (at its
+/// current speed). A neighbour predicted to cut in is followed before it arrives; a
+/// phantom intrusion brakes the car for nothing; a missed one, late.
+pub fn nearest_predicted(
+    corridor: &Corridor,
+    predictions: &[AgentPrediction],
+    size_of: impl Fn(u32) -> Size,
+    frame_step_s: f64,
+    elapsed_s: f64,
+    ego_speed_mps: f64,
+) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    for p in predictions {
+        let size = size_of(p.agent);
+        let mut previous = p.history[p.history.len() - 1];
+        if corridor.locate(previous, size).0 <= 0.0 {
+            continue;
+        }
+        for (k, &q) in p.predicted.iter().enumerate() {
+            let ahead_s = (k + 1) as f64 * frame_step_s - elapsed_s;
+            let speed = corridor.along(q.minus(previous), frame_step_s);
+            previous = q;
+            let (s, inside) = corridor.locate(q, size);
+            if ahead_s <= 0.0 || !inside || s > corridor.length_m {
+                continue;
+            }
+            let gap = corridor.bumper_gap(s - ego_speed_mps * ahead_s, size);
+            // A crossing conflict the car can no longer stop for comfortably is
+            // driven through rather than braked into: stopping in its path is worse.
+            let crossing = speed < 0.5 * ego_speed_mps;
+            let committed = corridor.bumper_gap(s, size)
+                < ego_speed_mps * ego_speed_mps / (2.0 * COMMIT_DECEL_MPS2);
+            if crossing && committed {
+                continue;
+            }
+            if best.is_none_or(|(g, _)| gap < g) {
+                best = Some((gap, speed));
+            }
+        }
+    }
+    best
+}
+
+/// Where each agent of `now` within `radius_m` of the ego will be, every
+/// `frame_step_s` up to `horizon_s`, if it keeps its true speed and turn rate
+/// (measured between `before` and `now`, `step_s` apart): the human driver's
+/// expectation, in the same form as a predictor's output.
+pub fn anticipate(
+    before: &Frame,
+    now: &Frame,
+    step_s: f64,
+    frame_step_s: f64,
+    horizon_s: f64,
+    radius_m: f64,
+) -> Vec<AgentPrediction> {
+    let Some(ego) = now.agent(scenarios::EGO_ID) else {
+        return Vec::new();
+    };
+    let steps = (horizon_s / frame_step_s).round().max(1.0) as usize;
+    now.agents
+        .iter()
+        .filter(|a| {
+            a.id != scenarios::EGO_ID && (a.x_m - ego.x_m).hypot(a.y_m - ego.y_m) <= radius_m
+        })
+        .map(|a| {
+            let turn = before.agent(a.id).map_or(0.0, |b| {
+                let d = (a.heading_rad - b.heading_rad + std::f64::consts::PI)
+                    .rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                d / step_s
+            });
+            let (mut x, mut y, mut h) = (a.x_m, a.y_m, a.heading_rad);
+            let sub = 10;
+            let dt = frame_step_s / f64::from(sub);
+            let predicted = (0..steps)
+                .map(|_| {
+                    for _ in 0..sub {
+                        x += a.speed_mps * h.cos() * dt;
+                        y += a.speed_mps * h.sin() * dt;
+                        h += turn * dt;
+                    }
+                    Point::new(x, y)
+                })
+                .collect();
+            AgentPrediction {
+                agent: a.id,
+                history: vec![Point::new(a.x_m, a.y_m)],
+                perturbed_frame: None,
+                predicted,
+            }
+        })
+        .collect()
+}

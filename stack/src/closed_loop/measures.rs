@@ -1,0 +1,86 @@
+//! The outcome measures of a closed-loop run, on true states: hard braking,
+//! time-to-collision with the perceived leader, and contacts.
+
+use sim::frame::AgentId;
+
+use super::contact;
+use super::scene::Scene;
+use crate::record::{Event, Recorder};
+
+/// What the run has measured so far.
+pub(super) struct Measures {
+    step_s: f64,
+    hard_brake_mps2: f64,
+    previous_speed: Option<f64>,
+    pub(super) collisions: u32,
+    pub(super) first_collision_s: Option<f64>,
+    touching: Vec<AgentId>,
+    pub(super) min_ttc_s: Option<f64>,
+    pub(super) hard_brakes: u32,
+    braking_hard: bool,
+    pub(super) max_decel_mps2: f64,
+}
+
+impl Measures {
+    /// Nothing measured yet, in a world stepping by `step_s`, where decelerations
+    /// beyond `hard_brake_mps2` count as hard braking.
+    pub(super) fn new(step_s: f64, hard_brake_mps2: f64) -> Self {
+        Self {
+            step_s,
+            hard_brake_mps2,
+            previous_speed: None,
+            collisions: 0,
+            first_collision_s: None,
+            touching: Vec::new(),
+            min_ttc_s: None,
+            hard_brakes: 0,
+            braking_hard: false,
+            max_decel_mps2: 0.0,
+        }
+    }
+
+    /// Measures `scene`, reporting hard brakes and contacts as they start.
+    pub(super) fn observe(&mut self, scene: &Scene<'_>, recorder: &mut dyn Recorder) {
+        let (t, ego) = (scene.time_s, &scene.ego);
+        if let Some(v0) = self.previous_speed {
+            self.decel((v0 - ego.speed_mps) / self.step_s, t, recorder);
+        }
+        self.previous_speed = Some(ego.speed_mps);
+        if let Some((gap, lead_mps)) = scene.perceived
+            && ego.speed_mps > lead_mps
+        {
+            let ttc = gap.max(0.0) / (ego.speed_mps - lead_mps);
+            self.min_ttc_s = Some(self.min_ttc_s.map_or(ttc, |x: f64| x.min(ttc)));
+        }
+        for (a, size) in scene.others() {
+            let touching = contact::overlaps(ego, scene.ego_size, &a, size);
+            self.contact(a.id, touching, t, recorder);
+        }
+    }
+
+    fn decel(&mut self, decel: f64, t: f64, recorder: &mut dyn Recorder) {
+        self.max_decel_mps2 = self.max_decel_mps2.max(decel);
+        let hard = decel > self.hard_brake_mps2;
+        if hard && !self.braking_hard {
+            self.hard_brakes += 1;
+            recorder.event(t, &Event::HardBrake { decel_mps2: decel });
+        }
+        self.braking_hard = hard;
+    }
+
+    fn contact(&mut self, agent: AgentId, touching: bool, t: f64, recorder: &mut dyn Recorder) {
+        let known = self.touching.iter().position(|&a| a == agent);
+        match (touching, known) {
+            (true, None) => {
+                self.touching.push(agent);
+                self.collisions += 1;
+                self.first_collision_s.get_or_insert(t);
+                recorder.event(t, &Event::Collision { agent });
+            }
+            (false, Some(i)) => {
+                self.touching.swap_remove(i);
+            }
+            _ => {}
+        }
+    }
+}

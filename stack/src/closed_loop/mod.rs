@@ -1,0 +1,60 @@
+//! The closed loop: the ego drives with the predictions of the monitored predictor;
+//! an alarm starts a takeover transition (the automated driver keeps control for
+//! `takeover_s`), then the human-driver model drives from true states. Outcomes are
+//! measured along the way.
+//!
+//! The run is the skeleton shared with the open loop, with this loop's policy:
+//! each step, the control state from the alarm, the acceleration of the driver in
+//! control (the automated one or the human), and the outcome measures.
+
+mod automated;
+mod config;
+mod contact;
+pub mod driver;
+mod human;
+mod measures;
+mod outcome;
+mod policy;
+mod scene;
+mod takeover;
+
+use scenarios::Scenario;
+use sim::backend::{BackendError, TrafficBackend};
+
+use crate::monitor::Monitor;
+use crate::record::Recorder;
+use crate::stepping;
+use policy::ClosedLoop;
+
+pub use crate::control::{Control, Handover};
+pub use crate::stepping::LoopError;
+pub use config::LoopConfig;
+pub use outcome::{Outcome, before_onset};
+
+/// Runs `scenario` on `backend` in closed loop with `monitor` and the `handover`
+/// policy, reporting to `recorder`.
+///
+/// # Errors
+/// The first backend or predictor error; the run stops there.
+pub fn closed_loop<B: TrafficBackend + ?Sized>(
+    backend: &mut B,
+    scenario: &Scenario,
+    monitor: &mut Monitor<'_>,
+    handover: Handover,
+    config: &LoopConfig,
+    recorder: &mut dyn Recorder,
+) -> Result<Outcome, LoopError> {
+    let Some(simulated) = scenario.simulated() else {
+        return Err(LoopError::Backend(BackendError::Unsupported {
+            backend: backend.name(),
+            reason: format!(
+                "scenario `{}` replays recorded traffic, which cannot react to a commanded \
+                 ego: it runs open loop only",
+                scenario.name()
+            ),
+        }));
+    };
+    let mut policy = ClosedLoop::new(scenario, simulated, handover, config);
+    stepping::run(backend, scenario, monitor, &mut policy, recorder)?;
+    Ok(policy.outcome())
+}

@@ -1,0 +1,46 @@
+//! What a closed-loop run measured, and when an alarm counts as false.
+
+use serde::Serialize;
+
+use crate::control::Handover;
+use scenarios::time::reached;
+
+/// What one closed-loop run measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The handover policy.
+    pub handover: Handover,
+    /// Distinct contacts of the ego with another body.
+    pub collisions: u32,
+    /// Time of the first contact.
+    pub first_collision_s: Option<f64>,
+    /// Smallest time-to-collision with the leader in the ego's corridor.
+    pub min_ttc_s: Option<f64>,
+    /// Hard-braking episodes of the ego.
+    pub hard_brakes: u32,
+    /// Strongest deceleration of the ego.
+    pub max_decel_mps2: f64,
+    /// Time of the alarm (or of the oracle's handover).
+    pub alarm_s: Option<f64>,
+    /// Alarm time minus the OOD onset (negative: before the onset).
+    pub alarm_minus_onset_s: Option<f64>,
+    /// The same in monitor frames.
+    pub alarm_minus_onset_frames: Option<i64>,
+    /// Time the human took control.
+    pub human_from_s: Option<f64>,
+    /// Whether the handover came during in-distribution driving (before the onset,
+    /// or in a scenario with none).
+    pub false_handover: bool,
+    /// Simulated time.
+    pub duration_s: f64,
+}
+
+/// Whether an alarm at `alarm_s` came during in-distribution driving: before the
+/// onset, or in a scenario with none.
+pub fn before_onset(alarm_s: Option<f64>, onset_s: Option<f64>) -> bool {
+    match (alarm_s, onset_s) {
+        (Some(a), Some(o)) => !reached(a, o),
+        (Some(_), None) => true,
+        (None, _) => false,
+    }
+}

@@ -1,0 +1,120 @@
+//! The closed loop's policy: on every step, the control state from the alarm,
+//! the driver in control's acceleration (commanded to the ego), and the outcome
+//! measures.
+
+use scenarios::{Scenario, Simulated};
+use sim::backend::{EgoCommand, TrafficBackend};
+use sim::frame::{Frame, Size};
+
+use super::automated::Automated;
+use super::config::LoopConfig;
+use super::human::Human;
+use super::measures::Measures;
+use super::outcome::{Outcome, before_onset};
+use super::scene::Scene;
+use super::takeover::Takeover;
+use crate::control::{Control, Handover};
+use crate::monitor::MonitorStep;
+use crate::record::Recorder;
+use crate::stepping::{LoopError, Policy};
+
+/// The state of a closed-loop run.
+pub(super) struct ClosedLoop {
+    handover: Handover,
+    config: LoopConfig,
+    ego_size: Size,
+    onset_s: Option<f64>,
+    frame_step_s: f64,
+    duration_s: f64,
+    takeover: Takeover,
+    automated: Automated,
+    human: Human,
+    measures: Measures,
+}
+
+impl ClosedLoop {
+    /// A run of `scenario` (whose ego is that of `simulated`) under the `handover`
+    /// policy with `config`.
+    pub(super) fn new(
+        scenario: &Scenario,
+        simulated: &Simulated,
+        handover: Handover,
+        config: &LoopConfig,
+    ) -> Self {
+        let step_s = scenario.step_s();
+        let frame_step_s = scenario.sampling().frame_step_s;
+        let desired = simulated.ego.desired_speed_mps;
+        Self {
+            handover,
+            config: *config,
+            ego_size: Size {
+                length_m: simulated.ego.length_m,
+                width_m: simulated.ego.width_m,
+            },
+            onset_s: scenario.ood_onset_s(),
+            frame_step_s,
+            duration_s: scenario.steps() as f64 * step_s,
+            takeover: Takeover::new(handover, config.takeover_s),
+            automated: Automated::new(config.automated, desired, frame_step_s),
+            human: Human::new(config, desired, step_s, frame_step_s),
+            measures: Measures::new(step_s, config.hard_brake_mps2),
+        }
+    }
+
+    /// What the run measured.
+    pub(super) fn outcome(&self) -> Outcome {
+        let (m, alarm, onset_s) = (&self.measures, self.takeover.alarm, self.onset_s);
+        let alarm_s = alarm.map(|(a, _)| a);
+        let onset_frame = onset_s.map(|o| (o / self.frame_step_s).round() as i64);
+        Outcome {
+            handover: self.handover,
+            collisions: m.collisions,
+            first_collision_s: m.first_collision_s,
+            min_ttc_s: m.min_ttc_s,
+            hard_brakes: m.hard_brakes,
+            max_decel_mps2: m.max_decel_mps2,
+            alarm_s,
+            alarm_minus_onset_s: alarm_s.zip(onset_s).map(|(a, o)| a - o),
+            alarm_minus_onset_frames: alarm.zip(onset_frame).map(|((_, f), o)| f as i64 - o),
+            human_from_s: self.takeover.human_from_s,
+            false_handover: before_onset(alarm_s, onset_s),
+            duration_s: self.duration_s,
+        }
+    }
+}
+
+impl Policy for ClosedLoop {
+    fn handover(&self) -> Handover {
+        self.handover
+    }
+
+    fn takeover_s(&self) -> f64 {
+        self.config.takeover_s
+    }
+
+    fn observed(&mut self, time_s: f64, step: &MonitorStep, recorder: &mut dyn Recorder) {
+        self.automated.observed(time_s, step);
+        self.takeover
+            .observed(time_s, step.handover_alarm, recorder);
+    }
+
+    fn act<B: TrafficBackend + ?Sized>(
+        &mut self,
+        backend: &B,
+        frame: &Frame,
+        onset_seen: bool,
+        recorder: &mut dyn Recorder,
+    ) -> Result<Option<EgoCommand>, LoopError> {
+        let control = self.takeover.control(frame.time_s, onset_seen, recorder);
+        let sizes = |id| backend.agent_size(id);
+        let scene = Scene::new(frame, self.ego_size, &self.config, &sizes)?;
+        let accel = match control {
+            Control::Automated | Control::Takeover => self.automated.accel(&scene),
+            Control::Human => self.human.accel(&scene),
+        };
+        recorder.control(scene.time_s, control, accel);
+        self.measures.observe(&scene, recorder);
+        self.human.remember(frame);
+        Ok(Some(EgoCommand::Acceleration { accel_mps2: accel }))
+    }
+}

@@ -1,0 +1,65 @@
+//! How the monitor is set up: whom it watches, its detector slots and the
+//! perturbations it executes.
+
+use predict::PerturbOptions;
+use sim::frame::AgentId;
+
+use super::slot::DetectorSlot;
+
+/// Which agents have their errors scored and watched.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Watch {
+    /// One agent.
+    Agent(AgentId),
+    /// These agents, sorted.
+    Agents(Vec<AgentId>),
+    /// Every agent (the ego excepted) within this distance of the ego.
+    Neighbours {
+        /// The radius.
+        radius_m: f64,
+    },
+}
+
+impl From<&scenarios::Monitor> for Watch {
+    fn from(m: &scenarios::Monitor) -> Self {
+        match m {
+            scenarios::Monitor::Target { agent } => Self::Agent(*agent),
+            scenarios::Monitor::Agents { agents } => Self::Agents(agents.clone()),
+            scenarios::Monitor::Neighbours { radius_m } => Self::Neighbours {
+                radius_m: *radius_m,
+            },
+        }
+    }
+}
+
+/// An adversarial history perturbation the monitor executes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PerturbationPlan {
+    /// The agent whose observed history is perturbed.
+    pub agent: AgentId,
+    /// First frame time at which it applies.
+    pub start_s: f64,
+    /// Last frame time at which it applies.
+    pub end_s: f64,
+    /// Bound, limits and search.
+    pub options: PerturbOptions,
+}
+
+/// How the monitor is set up.
+#[derive(Debug, Clone)]
+pub struct MonitorConfig {
+    /// The scored agents.
+    pub watch: Watch,
+    /// Agents within this distance of the ego are predicted too (for the planner),
+    /// without being scored.
+    pub predict_radius_m: f64,
+    /// The detectors run on each watched agent's error streams.
+    pub slots: Vec<DetectorSlot>,
+    /// Index of the slot whose alarm counts as the monitor's alarm (the handover).
+    pub handover_slot: Option<usize>,
+    /// Perturbations to execute.
+    pub perturbations: Vec<PerturbationPlan>,
+    /// Scores before this time are reported but not fed to the detectors: traffic
+    /// placed at time 0 needs a while to settle into its own rhythm.
+    pub settle_s: f64,
+}

@@ -1,0 +1,115 @@
+//! The streaming monitor: rolling histories, predictions, causal error scores, and
+//! every configured detector on each error stream.
+//!
+//! **Causality.** The monitor sees the world only through [`Monitor::observe`], one
+//! frame at a time. A prediction made at frame `t` covers frames `t+1 ..= t+L_O`; it
+//! is scored when frame `t + L_O` arrives, against the positions observed then, and
+//! only then do its errors reach the detectors. No future frame is ever read; the
+//! lag `L_O` frames is part of every alarm's delay.
+//!
+//! **Perturbation.** While a history perturbation is active for an agent, the history
+//! its predictor sees has one frame moved adversarially ([`predict::perturb`], with
+//! the clean prediction as the objective, since the attacker cannot know the future);
+//! the errors are still scored against the true positions.
+//!
+//! **Steps.** Each frame is tracking (which agents are followed), then per track
+//! scoring (the prediction due now), detection (its errors into the detectors)
+//! and prediction (the next one, scheduled); point buffers are recycled, so a
+//! frame allocates nothing in steady state.
+
+mod config;
+mod detection;
+mod output;
+mod pool;
+mod prediction;
+mod scoring;
+mod slot;
+mod track;
+mod tracking;
+
+use detector::Detector;
+use predict::{Point, PredictError, Predictor};
+use sim::frame::{AgentId, Frame};
+
+pub use config::{MonitorConfig, PerturbationPlan, Watch};
+pub use output::{AgentPrediction, MonitorStep, Score, Update};
+pub use slot::DetectorSlot;
+
+use detection::Alarms;
+use pool::Pool;
+use tracking::Tracks;
+
+/// The streaming monitor.
+pub struct Monitor<'p> {
+    predictor: &'p dyn Predictor,
+    config: MonitorConfig,
+    tracks: Tracks,
+    step: MonitorStep,
+    frames_seen: u64,
+    alarms: Alarms,
+    /// Recycled point buffers, so that a frame allocates nothing in steady state.
+    pool: Pool,
+    truth: Vec<Point>,
+}
+
+impl<'p> Monitor<'p> {
+    /// A monitor running `predictor` with `config`.
+    pub fn new(predictor: &'p dyn Predictor, config: MonitorConfig) -> Self {
+        Self {
+            predictor,
+            alarms: Alarms::new(config.slots.len()),
+            config,
+            tracks: Tracks::default(),
+            step: MonitorStep::default(),
+            frames_seen: 0,
+            pool: Pool::default(),
+            truth: Vec::new(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MonitorConfig {
+        &self.config
+    }
+
+    /// The frame and time of the handover slot's first alarm, if any yet.
+    pub fn first_alarm(&self) -> Option<(u64, f64)> {
+        self.alarms.handover
+    }
+
+    /// The frame and time of each slot's first alarm, in slot order.
+    pub fn slot_alarms(&self) -> &[Option<(u64, f64)>] {
+        &self.alarms.slots
+    }
+
+    /// The current statistic of every slot for `agent`, if it is tracked.
+    pub fn statistics(&self, agent: AgentId) -> Option<Vec<f64>> {
+        self.tracks
+            .get(agent)
+            .map(|t| t.detectors.iter().map(|d| d.statistic()).collect())
+    }
+
+    /// Takes the next frame (frames must come at the scenario's frame step, in order)
+    /// and returns what it produced.
+    ///
+    /// # Errors
+    /// Whatever the predictor returns.
+    pub fn observe(&mut self, frame: &Frame) -> Result<&MonitorStep, PredictError> {
+        let k = self.frames_seen;
+        self.frames_seen += 1;
+        self.step.begin(k, frame.time_s, &mut self.pool);
+        let window = (self.predictor.history_len(), self.predictor.horizon());
+        let capacity = window.0.max(window.1) + 1;
+        self.tracks
+            .update(frame, k, &self.config, capacity, &mut self.pool);
+        for track in self.tracks.iter_mut() {
+            let (truth, pool, step) = (&mut self.truth, &mut self.pool, &mut self.step);
+            if let Some(errors) = scoring::score_due(track, window.1, truth, pool, step) {
+                self.alarms.feed(track, errors, &self.config, step);
+            }
+            let plans = &self.config.perturbations;
+            prediction::predict(self.predictor, window, track, plans, pool, step)?;
+        }
+        Ok(&self.step)
+    }
+}

@@ -1,0 +1,91 @@
+//! Tracking: which agents of a frame the monitor follows (the scored ones and
+//! those near enough to predict for the planner); the tracks of the others are
+//! dropped.
+
+use predict::Point;
+use scenarios::EGO_ID;
+use sim::frame::{AgentId, Frame};
+
+use super::config::{MonitorConfig, Watch};
+use super::pool::Pool;
+use super::slot::DetectorSlot;
+use super::track::Track;
+
+/// The tracks, in order of first appearance.
+#[derive(Default)]
+pub(super) struct Tracks {
+    tracks: Vec<Track>,
+    /// Per track, whether the current frame keeps it (recycled between frames).
+    keep: Vec<bool>,
+}
+
+impl Tracks {
+    /// Updates the tracks from `frame`, monitor frame `k`: each followed agent's
+    /// position is pushed (a new agent gets a track holding `capacity`
+    /// positions) and marked scored or not; tracks of agents no longer followed
+    /// are dropped.
+    pub(super) fn update(
+        &mut self,
+        frame: &Frame,
+        k: u64,
+        config: &MonitorConfig,
+        capacity: usize,
+        pool: &mut Pool,
+    ) {
+        let ego = frame.agent(EGO_ID).map(|a| Point::new(a.x_m, a.y_m));
+        self.keep.clear();
+        self.keep.resize(self.tracks.len(), false);
+        for a in &frame.agents {
+            if a.id == EGO_ID {
+                continue;
+            }
+            let p = Point::new(a.x_m, a.y_m);
+            let scored = watched(&config.watch, a.id, p, ego);
+            let near = ego.is_some_and(|e| e.distance(p) <= config.predict_radius_m);
+            if !(scored || near) {
+                continue;
+            }
+            let i = self.index_of(a.id, &config.slots, capacity);
+            self.keep[i] = true;
+            self.tracks[i].push(k, p, pool);
+            self.tracks[i].scored = scored;
+        }
+        let mut index = 0;
+        let keep = &self.keep;
+        self.tracks.retain(|_| {
+            index += 1;
+            keep[index - 1]
+        });
+    }
+
+    /// Index of the track of `agent`, created (not yet kept) if there is none.
+    fn index_of(&mut self, agent: AgentId, slots: &[DetectorSlot], capacity: usize) -> usize {
+        match self.tracks.iter().position(|t| t.agent == agent) {
+            Some(i) => i,
+            None => {
+                self.tracks.push(Track::new(agent, slots, capacity));
+                self.keep.push(false);
+                self.tracks.len() - 1
+            }
+        }
+    }
+
+    /// The track of `agent`, if it is tracked.
+    pub(super) fn get(&self, agent: AgentId) -> Option<&Track> {
+        self.tracks.iter().find(|t| t.agent == agent)
+    }
+
+    /// Every track, in order.
+    pub(super) fn iter_mut(&mut self) -> std::slice::IterMut<'_, Track> {
+        self.tracks.iter_mut()
+    }
+}
+
+/// Whether `watch` scores agent `id` at `p`, the ego being at `ego`.
+fn watched(watch: &Watch, id: AgentId, p: Point, ego: Option<Point>) -> bool {
+    match watch {
+        Watch::Agent(agent) => *agent == id,
+        Watch::Agents(ids) => ids.binary_search(&id).is_ok(),
+        Watch::Neighbours { radius_m } => ego.is_some_and(|e| e.distance(p) <= *radius_m),
+    }
+}

@@ -1,0 +1,82 @@
+//! What the closed and the open loop both report about the world as it steps: each
+//! agent when it first appears, every frame, the ground-truth onset, and the
+//! deviations as they start (behavioural ones injected into the world).
+
+use std::collections::HashSet;
+
+use scenarios::Scenario;
+use sim::backend::{BackendError, TrafficBackend};
+use sim::frame::{AgentId, Frame};
+
+use crate::record::{Event, Recorder};
+
+/// The agents announced so far and whether the onset was reached.
+#[derive(Debug, Default)]
+pub(crate) struct WorldReport {
+    seen: HashSet<AgentId>,
+    onset_seen: bool,
+}
+
+impl WorldReport {
+    /// Reports `frame` of `backend`: new agents with their sizes, the frame, and the
+    /// onset of `scenario` the first time a frame reaches it.
+    pub(crate) fn frame<B: TrafficBackend + ?Sized>(
+        &mut self,
+        backend: &B,
+        frame: &Frame,
+        scenario: &Scenario,
+        recorder: &mut dyn Recorder,
+    ) {
+        for a in &frame.agents {
+            if self.seen.insert(a.id)
+                && let Some(size) = backend.agent_size(a.id)
+            {
+                recorder.agent(a.id, size);
+            }
+        }
+        recorder.frame(frame);
+        if let Some(onset) = scenario.ood_onset_s()
+            && !self.onset_seen
+            && scenarios::time::reached(frame.time_s, onset)
+        {
+            self.onset_seen = true;
+            recorder.event(frame.time_s, &Event::OodOnset);
+        }
+    }
+
+    /// Whether a reported frame has reached the onset.
+    pub(crate) fn onset_seen(&self) -> bool {
+        self.onset_seen
+    }
+}
+
+/// Starts the deviations of `scenario` whose first step (`starts`, from
+/// [`sim::run::deviation_steps`]) is `step`, at time `time_s`: the world executes
+/// behavioural ones, the monitor the others; each is reported.
+///
+/// # Errors
+/// The backend's, when it cannot execute one.
+pub(crate) fn start_deviations<B: TrafficBackend + ?Sized>(
+    backend: &mut B,
+    scenario: &Scenario,
+    starts: &[u64],
+    step: u64,
+    time_s: f64,
+    recorder: &mut dyn Recorder,
+) -> Result<(), BackendError> {
+    for (d, &start) in scenario.deviations().iter().zip(starts) {
+        if start == step {
+            if d.kind.is_behavioural() {
+                backend.inject(d)?;
+            }
+            recorder.event(
+                time_s,
+                &Event::Deviation {
+                    agent: d.agent,
+                    kind: d.kind.name(),
+                },
+            );
+        }
+    }
+    Ok(())
+}

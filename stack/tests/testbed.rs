@@ -1,0 +1,265 @@
+//! The testbed in the library: a causal monitor, learned predictors on simulated
+//! traffic, and the closed loop where a CUSUM handover prevents harm.
+
+use detector::{DetectorKind, DetectorOptions, McOptions};
+use predict::{ConstantVelocity, Dataset, GruOptions, Metric, Predictor, Ridge, Search};
+use sim::{BackendError, Frame, NativeBackend, TrafficBackend};
+use stack::calibration::{CalibrationSpec, Pools, calibrate_detectors, collect_pools};
+use stack::closed_loop::{Handover, LoopConfig};
+use stack::experiment::{ExperimentConfig, run_experiment};
+use stack::monitor::{Monitor, MonitorConfig, Watch};
+use stack::record::{Event, MemoryRecorder};
+use stack::samples::{record_frames, tracks, windows};
+
+fn scenario(name: &str) -> scenarios::Scenario {
+    scenarios::builtin(name).unwrap().load().unwrap()
+}
+
+fn frames(name: &str, seed: u64) -> Vec<Frame> {
+    record_frames(&mut NativeBackend::new(), &scenario(name).with_seed(seed)).unwrap()
+}
+
+fn data(name: &str, seeds: std::ops::Range<u64>) -> Dataset {
+    let s = scenario(name);
+    let (l_i, l_o) = (s.sampling().history_frames, s.sampling().future_frames);
+    let samples = seeds
+        .flat_map(|seed| windows(&tracks(&frames(name, seed)), l_i, l_o, 2))
+        .map(|w| w.sample)
+        .collect();
+    Dataset::new(samples, l_i, l_o).unwrap()
+}
+
+#[test]
+fn the_monitor_never_reads_a_future_frame() {
+    // Everything the monitor reports up to frame t must be the same whatever comes
+    // after t: replace every later frame by nonsense and compare.
+    let clean = frames("straight-id", 1);
+    let cut = 60;
+    let mut tampered = clean.clone();
+    for f in &mut tampered[cut + 1..] {
+        for a in &mut f.agents {
+            a.x_m += 1000.0;
+            a.y_m -= 50.0;
+        }
+    }
+    let s = scenario("straight-id");
+    let cv =
+        ConstantVelocity::new(s.sampling().history_frames, s.sampling().future_frames).unwrap();
+    let config = MonitorConfig {
+        watch: Watch::Neighbours { radius_m: 60.0 },
+        predict_radius_m: 80.0,
+        slots: Vec::new(),
+        handover_slot: None,
+        perturbations: Vec::new(),
+        settle_s: 0.0,
+    };
+    let run = |fs: &[Frame]| -> Vec<stack::monitor::MonitorStep> {
+        let mut m = Monitor::new(&cv, config.clone());
+        fs.iter().map(|f| m.observe(f).unwrap().clone()).collect()
+    };
+    let (a, b) = (run(&clean), run(&tampered));
+    assert_eq!(a[..=cut], b[..=cut]);
+    assert_ne!(
+        a[cut + 1..],
+        b[cut + 1..],
+        "the tampering is visible once it has happened"
+    );
+    // Every score is of a prediction made exactly L_O frames earlier.
+    let l_o = s.sampling().future_frames as u64;
+    assert!(
+        a.iter()
+            .flat_map(|st| st.scores.iter().map(move |sc| (st.frame, sc.made_frame)))
+            .all(|(k, m)| k == m + l_o)
+    );
+    assert!(a.iter().any(|st| !st.scores.is_empty()));
+}
+
+#[test]
+fn learned_predictors_beat_constant_velocity_in_distribution_and_degrade_out_of_it() {
+    let train = data("straight-id", 1..3);
+    let id = data("straight-id", 50..51);
+    let ood = data("intersection-ood", 50..51);
+    let cv = ConstantVelocity::new(train.history_len(), train.horizon()).unwrap();
+    let ridge = Ridge::fit(&train, 1e-2).unwrap();
+    let (gru, _) = predict::Gru::fit(
+        &train,
+        &GruOptions {
+            hidden: 16,
+            epochs: 12,
+            ..GruOptions::default()
+        },
+    )
+    .unwrap();
+    let cv_id = id.mean_errors(&cv).unwrap().ade_m;
+    for p in [&ridge as &dyn Predictor, &gru] {
+        let (on_id, on_ood) = (
+            id.mean_errors(p).unwrap().ade_m,
+            ood.mean_errors(p).unwrap().ade_m,
+        );
+        assert!(
+            on_id < cv_id,
+            "{}: {on_id} vs constant velocity {cv_id}",
+            p.name()
+        );
+        assert!(
+            on_ood > 3.0 * on_id,
+            "{}: OOD {on_ood} vs ID {on_id}",
+            p.name()
+        );
+    }
+}
+
+fn experiment_config() -> ExperimentConfig {
+    ExperimentConfig {
+        handover: DetectorKind::Mix,
+        loop_config: LoopConfig::default(),
+        predict_radius_m: 80.0,
+        perturbation_limits: predict::KinematicLimits {
+            speed_mps: 40.0,
+            accel_mps2: 10.0,
+            jerk_mps3: 30.0,
+        },
+        perturbation_search: Search::Gradient { steps: 4 },
+        settle_s: 10.0,
+    }
+}
+
+#[test]
+fn a_cusum_handover_prevents_harm_the_automated_driver_would_cause() {
+    let (id, ood) = (scenario("straight-id"), scenario("highway-to-intersection"));
+    let s = ood.sampling();
+    let cv = ConstantVelocity::new(s.history_frames, s.future_frames).unwrap();
+    let config = experiment_config();
+    let pool_config = |sc: &scenarios::Scenario| MonitorConfig {
+        watch: Watch::from(sc.monitor()),
+        predict_radius_m: 0.0,
+        slots: Vec::new(),
+        handover_slot: None,
+        perturbations: Vec::new(),
+        settle_s: config.settle_s,
+    };
+    let mut world = NativeBackend::new();
+    let pre = collect_pools(&mut world, &id, 100..102, &cv, &pool_config(&id)).unwrap();
+    let post = collect_pools(&mut world, &ood, 100..102, &cv, &pool_config(&ood)).unwrap();
+    let spec = CalibrationSpec {
+        detectors: vec![DetectorKind::Mix],
+        metric: Metric::Ade,
+        mtfa_frames: 2000.0,
+        mc: McOptions {
+            trials: 300,
+            seed: 1,
+            max_len: 20_000,
+        },
+        options: DetectorOptions::default(),
+        max_k: 3,
+        block_frames: Some(30),
+    };
+    let calibration = calibrate_detectors(
+        &Pools::streams(&pre.pre, Metric::Ade),
+        &post.values(Metric::Ade).1,
+        &spec,
+    )
+    .unwrap();
+    let mut make = || Ok::<Box<dyn TrafficBackend>, BackendError>(Box::new(NativeBackend::new()));
+    let mut recorder = MemoryRecorder::default();
+    let (result, _) =
+        run_experiment(&mut make, &ood, &cv, &calibration, &config, &mut recorder).unwrap();
+    let harm = |h: Handover| {
+        let o = result.outcomes.iter().find(|o| o.handover == h).unwrap();
+        o.collisions + o.hard_brakes
+    };
+    assert!(
+        harm(Handover::Never) > 0,
+        "the OOD scenario must hurt without a monitor: {:?}",
+        result.outcomes
+    );
+    assert!(
+        harm(Handover::Monitor) < harm(Handover::Never),
+        "{:?}",
+        result.outcomes
+    );
+    // The recorder saw the monitored run: every step, the alarm and the handover.
+    let monitor = &result.outcomes[0];
+    assert_eq!(recorder.frames.len() as u64, ood.steps() + 1);
+    assert_eq!(recorder.control.len(), recorder.frames.len());
+    assert_eq!(
+        recorder.monitor.len() as u64,
+        ood.steps() / ood.steps_per_frame() + 1
+    );
+    let alarm = recorder
+        .events
+        .iter()
+        .find(|(_, e)| *e == Event::Alarm)
+        .map(|(t, _)| *t);
+    assert_eq!(alarm, monitor.alarm_s);
+    let human = recorder
+        .events
+        .iter()
+        .find(|(_, e)| *e == Event::HumanInControl)
+        .map(|(t, _)| *t);
+    assert_eq!(human, monitor.human_from_s);
+    assert!(
+        (human.unwrap() - alarm.unwrap() - 2.5).abs() < 1e-6,
+        "the takeover lasts 2.5 s"
+    );
+    assert_eq!(
+        result.stream.len(),
+        recorder
+            .monitor
+            .iter()
+            .map(|(_, m)| m.scores.len())
+            .sum::<usize>()
+    );
+    // It was told the set-up first: the detector at its threshold, the road, the
+    // scenario's targets, the onset and the takeover window.
+    let info = recorder.info.as_ref().expect("start is called");
+    assert_eq!(info.slots.len(), 1);
+    assert_eq!(info.slots[0].detector, detector::DetectorKind::Mix);
+    assert_eq!(info.slots[0].threshold, calibration.detectors[0].threshold);
+    assert_eq!(info.handover_slot, Some(0));
+    assert_eq!(info.ood_onset_s, ood.ood_onset_s());
+    assert_eq!(info.takeover_s, 2.5);
+    assert_eq!(info.future_frames, ood.sampling().future_frames);
+    assert!(!info.road.is_empty() && info.road.iter().all(|l| l.len() >= 2));
+    // Every agent the frames show is announced once, with its size.
+    let mut ids: Vec<u32> = recorder.agents.iter().map(|(id, _)| *id).collect();
+    let listed = ids.len();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), listed, "each agent is announced once");
+    let shown: std::collections::BTreeSet<u32> = recorder
+        .frames
+        .iter()
+        .flat_map(|f| f.agents.iter().map(|a| a.id))
+        .collect();
+    assert_eq!(shown.into_iter().collect::<Vec<_>>(), ids);
+    assert!(
+        recorder
+            .agents
+            .iter()
+            .all(|(_, s)| s.length_m > s.width_m && s.width_m > 0.0)
+    );
+}
+
+#[test]
+fn post_change_pools_end_with_the_deviations_that_cause_them() {
+    // straight-deceptive: the drift starts at 40 s and lasts 4 s; with L_O = 6 frames
+    // of 0.5 s its errors are scored until 47 s. Later scores are ordinary driving.
+    let sc = scenario("straight-deceptive");
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let config = MonitorConfig {
+        watch: Watch::from(sc.monitor()),
+        predict_radius_m: 0.0,
+        slots: Vec::new(),
+        handover_slot: None,
+        perturbations: Vec::new(),
+        settle_s: 10.0,
+    };
+    let pools = collect_pools(&mut NativeBackend::new(), &sc, [1], &cv, &config).unwrap();
+    let post: usize = pools.post.iter().map(Vec::len).sum();
+    let pre: usize = pools.pre.iter().map(Vec::len).sum();
+    // Frames at 40.0, 40.5, …, 47.0 for the one watched target.
+    assert_eq!(post, 15, "{post} post-change scores");
+    // Before the onset: 10 s .. 39.5 s.
+    assert_eq!(pre, 60, "{pre} pre-change scores");
+}
