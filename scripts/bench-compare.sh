@@ -9,7 +9,7 @@
 #   - vehicle-steps per second on the same scenarios: native, SUMO (libsumo),
 #     highway-env;
 #   - monitor frames per second of the closed loops of `oodwatch run` per backend.
-# See the README section "Compared with other tools". Run by hand, not in CI: it
+# See docs/comparison.md ("Compared with other tools"). Run by hand, not in CI: it
 # installs python/bench-requirements.txt (River, pinned) into the .venv of
 # scripts/setup-python.sh, and takes a few minutes.
 #
@@ -26,7 +26,7 @@ scripts/setup-python.sh >&2
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-input \
     -r python/bench-requirements.txt
 cargo build --quiet --release --bin oodwatch
-cargo build --quiet --release -p sim --example compare_detectors
+cargo build --quiet --release -p stack --example compare_detectors
 cargo build --quiet --release -p bridge --example backend_speed
 mkdir -p "$out"
 

@@ -4,7 +4,7 @@
 Usage: bench_compare.py DIR
 
 DIR holds what the Rust side wrote: `models.tsv`, `ours.tsv`, `speed.f64`,
-`pre.f64`, `change-NAME.f64` (from `sim/examples/compare_detectors.rs`),
+`pre.f64`, `change-NAME.f64` (from `stack/examples/compare_detectors.rs`),
 `backend_speed.txt` (from `bridge/examples/backend_speed.rs`) and `run-BACKEND.txt`
 (the `--timings` line of `oodwatch run` on each backend). This script measures
 River's PageHinkley and ADWIN and a plain-Python CUSUM loop on the same streams and

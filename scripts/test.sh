@@ -15,7 +15,40 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy (warnings are errors)"
 cargo clippy --workspace --all-targets -- -D warnings
+cargo clippy -p oodwatch --all-targets --no-default-features -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+echo "== lean build (no default features)"
+# Without the python and rerun features: no libpython, and a demo without its
+# recording. Built before `cargo test`, whose build of the full binary comes last.
+target_dir="${CARGO_TARGET_DIR:-target}"
+cargo build --no-default-features --bin oodwatch
+lean="$target_dir/oodwatch-lean"
+cp "$target_dir/debug/oodwatch" "$lean"
+if ldd "$lean" | grep -i python; then
+    echo "$lean links libpython" >&2
+    exit 1
+fi
+lean_out="$(mktemp -d)"
+if ! "$lean" demo --out "$lean_out" >"$lean_out/demo.log" 2>&1; then
+    cat "$lean_out/demo.log" >&2
+    echo "$lean demo failed (outputs in $lean_out)" >&2
+    exit 1
+fi
+for scenario in highway-to-intersection straight-deceptive straight-perturbed; do
+    if [ ! -f "$lean_out/$scenario/result.json" ]; then
+        echo "$lean demo wrote no $scenario/result.json (outputs in $lean_out)" >&2
+        exit 1
+    fi
+done
+if [ -n "$(find "$lean_out" -name '*.rrd*')" ]; then
+    echo "$lean demo wrote a recording (outputs in $lean_out)" >&2
+    exit 1
+fi
+if doctor="$("$lean" doctor 2>&1)" || ! grep -q 'without the `python` feature' <<<"$doctor"; then
+    echo "$lean doctor should fail naming the python feature, got: $doctor" >&2
+    exit 1
+fi
+rm -rf "$lean_out"
 echo "== cargo test"
 cargo test --workspace

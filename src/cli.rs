@@ -9,8 +9,18 @@ use crate::cmd;
 /// oodwatch: how soon, and how reliably, can a car notice that its trajectory
 /// predictor has stopped being trustworthy?
 #[derive(Debug, Parser)]
-#[command(name = "oodwatch", version, about, long_about = None)]
+#[command(
+    name = "oodwatch",
+    version,
+    about,
+    long_about = None,
+    after_help = "Exit status: 0 on success, 1 when the command fails (one line `error: …` on \
+                  stderr), 2 for a usage error (bad flags or values, with clap's tips)."
+)]
 pub struct Cli {
+    /// No progress output on stderr (results and errors are still printed).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
@@ -50,6 +60,8 @@ pub enum Command {
     /// Report the Python environment of the SUMO and highway-env backends: versions,
     /// paths, and what is missing (exits non-zero when a required part is).
     Doctor(cmd::doctor::DoctorArgs),
+    /// Print a completion script for a shell (bash, zsh, fish, elvish, powershell).
+    Completions(cmd::completions::CompletionsArgs),
 }
 
 /// Prints a parse error (or help/version) the clap way for help, as one line
@@ -68,14 +80,111 @@ pub fn report_parse_error(e: &clap::Error) -> ExitCode {
             }
         }
         _ => {
-            let text = e.to_string();
-            let first = text
-                .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("invalid arguments");
-            let first = first.trim_start_matches("error: ");
-            eprintln!("error: {first} (see --help)");
+            eprint!("{}", usage_error(&e.render().to_string()));
             ExitCode::from(2)
         }
+    }
+}
+
+/// Clap's message for a usage error without its usage block: the `error:` line,
+/// the possible values and the tips (`tip: a similar argument exists: …`), then a
+/// pointer to `--help`.
+fn usage_error(rendered: &str) -> String {
+    let mut out = String::new();
+    for line in rendered.lines() {
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if !line.trim().is_empty() {
+            out.push_str(line.trim_end());
+            out.push('\n');
+        }
+    }
+    if !out.starts_with("error:") {
+        out.insert_str(0, "error: invalid arguments\n");
+    }
+    out.push_str("For more information, try '--help'.\n");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::{CommandFactory, Parser};
+
+    /// `docs/cli-reference.md`: the program's own `--help` of every command.
+    fn reference() -> String {
+        let mut root = Cli::command();
+        root.build();
+        let mut out = String::from(
+            "# CLI reference\n\nThe help of `oodwatch` and of each subcommand, as the program \
+             prints it (`oodwatch help SUBCOMMAND`). The test suite checks that this page \
+             is current; `OODWATCH_BLESS=1 cargo test -p oodwatch cli_reference` rewrites \
+             it.\n",
+        );
+        let mut section = |title: &str, help: String| {
+            out.push_str(&format!(
+                "\n## {title}\n\n```text\n{}\n```\n",
+                help.trim_end()
+            ));
+        };
+        section("oodwatch", root.render_long_help().to_string());
+        for sub in root.get_subcommands().filter(|c| c.get_name() != "help") {
+            let name = format!("oodwatch {}", sub.get_name());
+            section(&name, sub.clone().render_long_help().to_string());
+        }
+        out
+    }
+
+    #[test]
+    fn cli_reference_is_current() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cli-reference.md");
+        let want = reference();
+        if std::env::var_os("OODWATCH_BLESS").is_some() {
+            std::fs::write(&path, &want).unwrap();
+        }
+        let have = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            have == want,
+            "{} is out of date: run `OODWATCH_BLESS=1 cargo test -p oodwatch cli_reference`",
+            path.display()
+        );
+    }
+
+    fn error_of(args: &[&str]) -> String {
+        let e = Cli::try_parse_from(args).map(|_| ()).unwrap_err();
+        usage_error(&e.render().to_string())
+    }
+
+    #[test]
+    fn usage_errors_keep_the_tips_and_drop_the_usage_block() {
+        let text = error_of(&[
+            "oodwatch",
+            "run",
+            "straight-id",
+            "--out",
+            "o",
+            "--detector",
+            "mix",
+        ]);
+        assert!(
+            text.starts_with("error: unexpected argument '--detector' found\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("tip: a similar argument exists: '--detectors'"),
+            "{text}"
+        );
+        assert!(!text.contains("Usage:"), "{text}");
+        let text = error_of(&[
+            "oodwatch",
+            "run",
+            "straight-id",
+            "--out",
+            "o",
+            "--predictor",
+            "lstm",
+        ]);
+        assert!(text.contains("[possible values: cv, ridge, gru]"), "{text}");
     }
 }

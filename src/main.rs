@@ -16,6 +16,7 @@ mod cmd;
 mod model_arg;
 mod output;
 mod plots;
+mod progress;
 mod recording;
 mod reproduce;
 mod result_file;
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return cli::report_parse_error(&e),
     };
+    output::set_quiet(cli.quiet);
     match cmd::execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

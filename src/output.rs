@@ -1,7 +1,22 @@
 //! Serialisable report types shared by the subcommands.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use detector::{Estimate, Quadrature};
 use serde::Serialize;
+
+/// Whether progress output is silenced (the global `--quiet` flag).
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Silences (or restores) progress output for the rest of the process.
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, Ordering::Relaxed);
+}
+
+/// Whether progress output is silenced.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
 
 /// A Monte Carlo estimate as printed in JSON.
 #[derive(Debug, Clone, Copy, Serialize)]

@@ -29,13 +29,19 @@ fn fails_with(args: &[&str], needle: &str) {
     let o = oodwatch(args);
     assert!(!o.status.success(), "{args:?} should fail");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: stderr has more than one line:\n{err}"
+    let first = err.lines().next().unwrap_or_default();
+    assert!(first.starts_with("error: "), "{args:?}: {err}");
+    assert!(
+        first.contains(needle),
+        "{args:?}: '{needle}' not in {first}"
     );
-    assert!(err.starts_with("error: "), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: '{needle}' not in {err}");
+    // A failed command says it in one line; a usage error adds clap's tips and
+    // ends with the pointer to --help.
+    if o.status.code() == Some(2) {
+        assert!(err.trim_end().ends_with("try '--help'."), "{args:?}: {err}");
+    } else {
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
 }
 
 const PRE: &str = "gmm:0.6,1.0,0.3;0.4,2.0,0.5";
@@ -418,4 +424,58 @@ fn bad_input_gives_one_clear_line_and_a_non_zero_exit() {
         ],
         "cannot read",
     );
+}
+
+#[test]
+fn a_fitted_model_is_accepted_back_at_any_scale() {
+    // Errors around 1e-6 m: six decimals would print them as zeros.
+    let values: String = (0..400)
+        .map(|i| {
+            format!(
+                "{}\n",
+                1e-6 * (1.0 + f64::from(i % 7) * 0.3 + f64::from(i % 3) * 0.05)
+            )
+        })
+        .collect();
+    let file = temp_file("tiny.txt", &values);
+    let o = oodwatch(&["fit", "--input", file.to_str().unwrap(), "--max-k", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = stdout(&o);
+    let model = text
+        .lines()
+        .find_map(|l| l.strip_prefix("model   "))
+        .unwrap()
+        .to_owned();
+    assert!(model.contains("e-"), "{model}");
+    let parsed = detector::spec::parse_model(&model).unwrap();
+    assert_eq!(detector::spec::format_model(&parsed), model);
+    let o = oodwatch(&[
+        "evaluate",
+        "--pre",
+        &model,
+        "--post",
+        "normal:5e-6,1e-6",
+        "--detector",
+        "single",
+        "--threshold",
+        "5",
+        "--trials",
+        "50",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn completions_are_printed_for_each_shell() {
+    for shell in ["bash", "zsh", "fish"] {
+        let o = oodwatch(&["completions", shell]);
+        assert!(o.status.success(), "{shell}");
+        let script = stdout(&o);
+        assert!(
+            script.contains("oodwatch") && script.contains("reproduce"),
+            "{shell}"
+        );
+    }
+    let o = oodwatch(&["completions", "tcsh"]);
+    assert_eq!(o.status.code(), Some(2));
 }

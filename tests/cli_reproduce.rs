@@ -6,7 +6,7 @@ use std::path::Path;
 use serde_json::Value;
 
 mod common;
-use common::oodwatch;
+use common::{error_report, oodwatch};
 
 fn dir(name: &str) -> std::path::PathBuf {
     common::fresh_dir("cli_reproduce", name)
@@ -149,11 +149,8 @@ fn reproduce_refuses_bad_settings_with_one_line() {
             Some(if usage { 2 } else { 1 }),
             "{all:?}: {stderr}"
         );
-        assert!(
-            stderr.starts_with("error: ") && stderr.contains(needle),
-            "{all:?}: {stderr}"
-        );
-        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        let first = error_report(&o);
+        assert!(first.contains(needle), "{all:?}: {stderr}");
     }
 }
 

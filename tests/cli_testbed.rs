@@ -5,7 +5,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{BIN, FAST, ok, oodwatch};
+use common::{BIN, FAST, error_report, ok, oodwatch};
 
 fn dir(name: &str) -> std::path::PathBuf {
     common::fresh_dir("cli_testbed", name)
@@ -134,9 +134,8 @@ fn run_refuses_bad_stacks_with_one_line() {
     ] {
         let o = oodwatch(&args);
         assert!(!o.status.success(), "{args:?}");
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
+        let first = error_report(&o);
+        assert!(first.contains(needle), "{args:?}: {first}");
     }
 }
 

@@ -59,6 +59,43 @@ fn number(text: &str, what: &'static str) -> Result<f64, SpecError> {
     })
 }
 
+/// Writes `model` in the syntax [`parse_model`] reads (`gmm:W,MEAN,SD;…`), every
+/// number in its shortest form that reads back to the same `f64`, so a printed
+/// model is accepted back exactly, at any scale.
+///
+/// ```
+/// let g = detector::spec::parse_model("gmm:0.6,1e-6,2.5e-7;0.4,3e-6,1e-6")?;
+/// let text = detector::spec::format_model(&g);
+/// assert_eq!(text, "gmm:0.6,1e-6,2.5e-7;0.4,3e-6,1e-6");
+/// assert_eq!(detector::spec::parse_model(&text)?, g);
+/// # Ok::<(), detector::spec::SpecError>(())
+/// ```
+pub fn format_model(model: &Gmm) -> String {
+    let parts: Vec<String> = model
+        .components()
+        .iter()
+        .map(|c| {
+            format!(
+                "{},{},{}",
+                shortest(c.weight),
+                shortest(c.gaussian.mean()),
+                shortest(c.gaussian.sd())
+            )
+        })
+        .collect();
+    format!("gmm:{}", parts.join(";"))
+}
+
+/// The shortest text that parses back to `x` (Rust's `Debug` form, without the
+/// `.0` of whole numbers).
+fn shortest(x: f64) -> String {
+    let text = format!("{x:?}");
+    match text.strip_suffix(".0") {
+        Some(whole) => whole.to_owned(),
+        None => text,
+    }
+}
+
 /// Parses `normal:MEAN,SD` (a one-component mixture) or `gmm:W,MEAN,SD;…`.
 ///
 /// ```

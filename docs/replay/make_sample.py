@@ -3,7 +3,7 @@ layout (frame_id object_id object_type position_x position_y position_z
 object_length object_width object_height heading; metres, radians, 2 frames per
 second). Nine vehicles on three lanes of a road heading 30 degrees north of east,
 one pedestrian; from 30 s vehicle 5 weaves inside its lane and brakes and speeds up.
-Not recorded data: a small, deterministic file in the layout, for the README."""
+Not recorded data: a small, deterministic file in the layout, for docs/replay.md."""
 import math
 
 HEADING = math.radians(30.0)

@@ -11,11 +11,11 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "lowercase")]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum), value(rename_all = "lower"))]
 pub enum PredictorKind {
-    /// Constant velocity ([`ConstantVelocity`](crate::ConstantVelocity)).
+    /// Constant velocity.
     Cv,
-    /// Ridge regression ([`Ridge`](crate::Ridge)).
+    /// Ridge regression on agent-centred features (a model file).
     Ridge,
-    /// Gated recurrent unit ([`Gru`](crate::Gru)).
+    /// A gated recurrent unit network (a model file).
     Gru,
 }
 

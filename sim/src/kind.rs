@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum BackendKind {
-    /// The native simulator of this crate.
+    /// The native simulator (no Python needed).
     Native,
     /// Recorded trajectories of a scenario's `[replay]` table.
     Replay,

@@ -21,7 +21,6 @@ use crate::backends::AllBackends;
 use crate::recording::recording;
 use crate::result_file::{RESULT_FILE, ResultFile, to_json};
 pub use atomic::write_atomic;
-use rerun_recorder::Destination;
 
 /// The Rerun recording of a run, in its folder (with `--record`).
 pub const RECORDING: &str = "recording.rrd";
@@ -194,7 +193,11 @@ pub fn run_batch(
 }
 
 fn progress(len: u64, what: &'static str) -> ProgressBar {
-    let bar = ProgressBar::new(len);
+    let bar = if crate::output::quiet() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(len)
+    };
     bar.set_style(
         ProgressStyle::with_template("{msg:>11} [{bar:40}] {pos}/{len} ({eta} left)")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -219,7 +222,9 @@ fn run_and_write(
         ..prepared.experiment.clone()
     };
     let dir = run_dir(out, spec, names, k);
-    let destination = record.then(|| Destination::File(dir.join(RECORDING)));
+    let destination = record
+        .then(|| crate::recording::file(dir.join(RECORDING)))
+        .transpose()?;
     let ((result, _), _) = recording(destination.as_ref(), seeded.name(), |rerun| {
         let recorder: &mut dyn Recorder = match rerun {
             Some(r) => r,

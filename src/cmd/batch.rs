@@ -36,6 +36,10 @@ pub fn execute(args: BatchArgs) -> anyhow::Result<()> {
     if jobs == 0 {
         bail!("--jobs must be at least 1");
     }
+    if args.record {
+        // Refused before any calibration when this build cannot record.
+        crate::recording::file(args.out.join("recording.rrd"))?;
+    }
     let report = run_batch(&spec, &args.out, jobs, args.resume, args.record)?;
     println!(
         "{} runs: {} finished now, {} already done, {} failed -> {}",

@@ -2,9 +2,9 @@
 //! predictor on in-distribution traffic, then runs the paper's three situations in
 //! closed loop (a highway that reaches an intersection, a deceptive behavioural
 //! deviation, an adversarial history perturbation) and prints what the detectors
-//! saw and what the handover changed.
+//! saw, what the handover changed, and what to open next.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
@@ -16,9 +16,10 @@ use stack::{PredictorSpec, RunConfig, RunOptions};
 
 use super::viewer_args::ViewerArgs;
 use crate::backends::AllBackends;
+use crate::progress::{Progress, experiment_stages};
+use crate::recording::Shared;
 use crate::run_output::{FrameKeeper, write_run};
 use crate::tee::Tee;
-use rerun_recorder::RerunRecorder;
 
 /// The demo's scenarios.
 const SCENARIOS: [&str; 3] = [
@@ -26,6 +27,9 @@ const SCENARIOS: [&str; 3] = [
     "straight-deceptive",
     "straight-perturbed",
 ];
+
+/// The recording of the three runs, in `--out`.
+const RECORDING: &str = "demo.rrd";
 
 /// Arguments of `demo`.
 #[derive(Debug, Args)]
@@ -37,16 +41,30 @@ pub struct DemoArgs {
     #[arg(long, value_name = "NAME", default_value_t = BackendKind::Native)]
     backend: BackendKind,
     /// One Rerun recording of the three runs, each scenario under its own entity
-    /// path; by default written to demo.rrd in --out.
+    /// path; by default written to demo.rrd in --out (not in a build without the
+    /// `rerun` feature).
     #[command(flatten)]
     viewer: ViewerArgs,
 }
 
 /// Runs `demo`.
 pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
+    crate::backends::available(args.backend)?;
+    let destination = args.viewer.destination(Some(&args.out.join(RECORDING)))?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
+    let scenarios = SCENARIOS
+        .into_iter()
+        .map(scenarios::resolve)
+        .collect::<Result<Vec<_>, _>>()?;
+    let stages = 1 + scenarios
+        .iter()
+        .map(|s| experiment_stages(s).len() + 2)
+        .sum::<usize>();
+    let progress = Progress::new(stages as u64);
+
     let id = scenarios::resolve(ID_REFERENCE)?;
+    progress.stage(format!("training ridge on 3 runs of {}", id.name()));
     let data = training_data(&AllBackends, args.backend, &id, 1, 3)?;
     let (train, validation) = data.split(0.2, 1)?;
     let ridge = Ridge::fit(&train, 1e-2)?;
@@ -56,14 +74,14 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         "ridge on 3 runs of `straight-id` from seed 1 (oodwatch demo)",
     )?;
     let cv = ConstantVelocity::new(data.history_len(), data.horizon())?;
-    println!(
+    progress.say(&format!(
         "trained ridge on {} windows of `{}`: validation ADE {:.3} m (constant velocity {:.3} m) -> {}",
         train.len(),
         id.name(),
         validation.mean_errors(&ridge)?.ade_m,
         validation.mean_errors(&cv)?.ade_m,
         model.display()
-    );
+    ));
     let config = RunConfig::new(RunOptions {
         backend: Some(args.backend),
         predictor: PredictorSpec::Model {
@@ -72,66 +90,46 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         },
         ..RunOptions::default()
     })?;
-    let destination = args
-        .viewer
-        .destination(Some(&args.out.join("demo.rrd")))?
-        .ok_or_else(|| anyhow::anyhow!("no destination for the demo's recording"))?;
-    let opened = crate::recording::open(&destination, "oodwatch demo")?;
+    let shared = Shared::open(destination.as_ref(), "oodwatch demo")?;
     let mut lines = Vec::new();
-    for name in SCENARIOS {
-        let scenario = scenarios::resolve(name)?;
-        let prepared = prepare(&AllBackends, &config, &scenario)
+    for scenario in &scenarios {
+        let name = scenario.name();
+        progress.stage(format!("calibrating for {name}"));
+        let prepared = prepare(&AllBackends, &config, scenario)
             .with_context(|| format!("preparing `{name}`"))?;
         let mut kept = FrameKeeper {
             per_frame: scenario.steps_per_frame(),
             ..FrameKeeper::default()
         };
-        let mut rerun = RerunRecorder::new(opened.stream.clone(), name);
-        let (result, backend) = run_one(
-            &AllBackends,
-            &prepared,
-            &prepared.experiment,
-            &scenario,
-            &mut Tee(vec![&mut kept, &mut rerun]),
-        )?;
-        rerun.finish()?;
-        let dir = args.out.join(name);
+        let backends = progress.per_backend(&AllBackends, experiment_stages(scenario));
+        let mut clock = progress.run_clock(scenario.duration_s());
+        let (result, backend) = shared.record(name, |rerun| {
+            let mut tee = Tee(vec![&mut kept, &mut clock]);
+            if let Some(r) = rerun {
+                tee.0.push(r);
+            }
+            run_one(
+                &backends,
+                &prepared,
+                &prepared.experiment,
+                scenario,
+                &mut tee,
+            )
+        })?;
+        progress.stage(format!("writing the outputs of {name}"));
         write_run(
-            &dir,
-            &scenario,
+            &args.out.join(name),
+            scenario,
             &result,
             &prepared,
             &kept,
             backend.as_ref(),
             true,
         )?;
-        let [monitor, never, _oracle] = &result.outcomes[..] else {
-            unreachable!("three policies")
-        };
-        let outcome = |o: &stack::closed_loop::Outcome| {
-            format!("{} coll, {} hard brakes", o.collisions, o.hard_brakes)
-        };
-        for d in &result.detectors {
-            lines.push(format!(
-                "{:<24} {:<10} {:>12} {:>6}   {:<24} {}",
-                name,
-                d.detector,
-                d.delay_s
-                    .map_or_else(|| "no alarm".to_owned(), |s| format!("{s:+.1} s")),
-                if d.false_alarm { "yes" } else { "no" },
-                if d.detector == result.handover_detector {
-                    outcome(monitor)
-                } else {
-                    String::new()
-                },
-                if d.detector == result.handover_detector {
-                    outcome(never)
-                } else {
-                    String::new()
-                },
-            ));
-        }
+        lines.extend(table_rows(name, &result));
     }
+    let recorded = shared.finish()?;
+    progress.finish();
     println!();
     println!(
         "{:<24} {:<10} {:>12} {:>6}   {:<24} without handover",
@@ -140,18 +138,80 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
     for l in lines {
         println!("{l}");
     }
-    let recorded = opened.finish()?;
     println!();
     println!(
         "outputs under {} (per scenario: result.json, stream.csv, trajectories.csv, figures)",
         args.out.display()
     );
-    if let Some(file) = recorded {
-        println!(
-            "recording of the three runs -> {} (open it with `rerun {}`)",
-            file.display(),
-            file.display()
-        );
-    }
+    what_to_open(&args.out, recorded.as_deref());
     Ok(())
+}
+
+/// The table's rows of one scenario: one per detector, with the outcomes with and
+/// without handover on the row of the detector that hands over.
+fn table_rows(name: &str, result: &stack::experiment::ExperimentResult) -> Vec<String> {
+    let outcome = |o: Option<&stack::closed_loop::Outcome>| {
+        o.map_or_else(String::new, |o| {
+            format!("{} coll, {} hard brakes", o.collisions, o.hard_brakes)
+        })
+    };
+    // The outcomes are the monitored run's, then without handover, then the oracle's.
+    let (monitor, never) = (result.outcomes.first(), result.outcomes.get(1));
+    result
+        .detectors
+        .iter()
+        .map(|d| {
+            let hands_over = d.detector == result.handover_detector;
+            format!(
+                "{:<24} {:<10} {:>12} {:>6}   {:<24} {}",
+                name,
+                d.detector,
+                d.delay_s
+                    .map_or_else(|| "no alarm".to_owned(), |s| format!("{s:+.1} s")),
+                if d.false_alarm { "yes" } else { "no" },
+                if hands_over {
+                    outcome(monitor)
+                } else {
+                    String::new()
+                },
+                if hands_over {
+                    outcome(never)
+                } else {
+                    String::new()
+                },
+            )
+        })
+        .collect()
+}
+
+/// The demo's last lines: the recording with the command that opens it, and the
+/// folders of the figures.
+fn what_to_open(out: &Path, recorded: Option<&Path>) {
+    println!();
+    println!("what to open next:");
+    match recorded {
+        Some(file) => {
+            let (command, pinned) = crate::recording::viewer_command(file);
+            println!("  the recording of the three runs, each under its scenario's name:");
+            println!("    {command}");
+            if !pinned {
+                println!(
+                    "    (`rerun` from the PATH: install the pinned viewer with \
+                     scripts/setup-python.sh)"
+                );
+            }
+        }
+        None if !crate::recording::ENABLED => println!(
+            "  no recording: this oodwatch was built without the `rerun` feature (rebuild with \
+             default features for {RECORDING})"
+        ),
+        None => println!("  the recording of the three runs: in the viewer it was streamed to"),
+    }
+    println!(
+        "  the figures (PNG and SVG): stream.png (errors, detector statistics, alarms) and \
+         trajectories.png in"
+    );
+    for name in SCENARIOS {
+        println!("    {}", out.join(name).display());
+    }
 }

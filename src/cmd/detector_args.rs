@@ -8,6 +8,7 @@ use crate::model_arg::{KappaArg, LawArg, ModelArg};
 
 /// The models and the detector built from them.
 #[derive(Debug, Args)]
+#[command(next_help_heading = "Detector and models")]
 pub struct DetectorArgs {
     /// Pre-change model f: `normal:MEAN,SD` or `gmm:W,MEAN,SD;W,MEAN,SD[;...]`.
     #[arg(long, value_name = "MODEL", allow_hyphen_values = true)]
@@ -88,6 +89,7 @@ impl DetectorArgs {
 
 /// Monte Carlo settings.
 #[derive(Debug, Args)]
+#[command(next_help_heading = "Monte Carlo")]
 pub struct McArgs {
     /// Independent runs per estimate.
     #[arg(long, value_name = "N", default_value_t = McOptions::default().trials)]

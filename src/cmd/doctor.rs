@@ -1,6 +1,6 @@
-//! `oodwatch doctor`: what the Python backends need, found or missing.
+//! `oodwatch doctor`: what the Python backends need, found or missing (a build
+//! without the `python` feature has no Python backends, and says so).
 
-use anyhow::bail;
 use clap::Args;
 
 /// Arguments of `doctor` (none).
@@ -8,6 +8,10 @@ use clap::Args;
 pub struct DoctorArgs {}
 
 /// Prints one line per check and fails when something required is missing.
+///
+/// # Errors
+/// A required part missing, or a build without the `python` feature.
+#[cfg(feature = "python")]
 pub fn execute(_args: DoctorArgs) -> anyhow::Result<()> {
     let checks = bridge::doctor::checks();
     let width = checks.iter().map(|c| c.name.len()).max().unwrap_or(0);
@@ -25,11 +29,23 @@ pub fn execute(_args: DoctorArgs) -> anyhow::Result<()> {
         .map(|c| c.name.as_str())
         .collect();
     if !failed.is_empty() {
-        bail!(
+        anyhow::bail!(
             "missing: {}; run {}",
             failed.join(", "),
             bridge::env::setup_command()
         );
     }
     Ok(())
+}
+
+/// Fails: this build has no Python backends to check.
+///
+/// # Errors
+/// Always.
+#[cfg(not(feature = "python"))]
+pub fn execute(_args: DoctorArgs) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "{} (the sumo and highway-env backends and their Python environment)",
+        crate::backends::missing_python("`doctor`")
+    )
 }

@@ -15,6 +15,7 @@ static DEFAULTS: LazyLock<RunOptions> = LazyLock::new(RunOptions::default);
 
 /// The set-up of the driving stack under test.
 #[derive(Debug, Args, Clone)]
+#[command(next_help_heading = "Driving stack and calibration")]
 pub struct StackArgs {
     /// Traffic backend (default: replay for a scenario with a `[replay]` table,
     /// native otherwise).

@@ -79,14 +79,7 @@ pub fn execute(args: FitArgs) -> anyhow::Result<()> {
             sd: c.gaussian.sd(),
         })
         .collect();
-    let model = format!(
-        "gmm:{}",
-        components
-            .iter()
-            .map(|c| format!("{:.6},{:.6},{:.6}", c.weight, c.mean, c.sd))
-            .collect::<Vec<_>>()
-            .join(";")
-    );
+    let model = detector::spec::format_model(gmm);
     let report = Report {
         points: data.len(),
         k: gmm.k(),

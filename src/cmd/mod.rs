@@ -2,6 +2,7 @@
 
 pub mod batch;
 pub mod calibrate;
+pub mod completions;
 pub mod curve;
 pub mod demo;
 pub mod detector_args;
@@ -35,5 +36,8 @@ pub fn execute(command: Command) -> anyhow::Result<()> {
         Command::Perturb(args) => perturb::execute(args),
         Command::Reproduce(args) => reproduce::execute(args),
         Command::Doctor(args) => doctor::execute(args),
+        Command::Completions(args) => {
+            completions::execute(args, <crate::cli::Cli as clap::CommandFactory>::command())
+        }
     }
 }

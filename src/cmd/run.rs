@@ -8,10 +8,12 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::Args;
+use stack::prepare::Plan;
 
 use super::experiment_args::StackArgs;
 use super::viewer_args::ViewerArgs;
 use crate::backends::AllBackends;
+use crate::progress::{Progress, experiment_stages};
 use crate::recording::recording;
 use crate::run_output::{FrameKeeper, write_run};
 use crate::tee::Tee;
@@ -50,23 +52,35 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     let started = Instant::now();
     let config = args.stack.config()?;
-    let prepared = stack::prepare::prepare(&AllBackends, &config, &scenario)
+    let destination = args.viewer.destination(None)?;
+    // What fails fast fails before the first stage is shown: an error is then the
+    // only line on stderr.
+    let plan = Plan::new(&config, &scenario)
+        .with_context(|| format!("preparing the monitor for `{}`", scenario.name()))?;
+    crate::backends::available(plan.backend)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let loop_stages = experiment_stages(&scenario);
+    let progress = Progress::new((Plan::STAGES + loop_stages.len() + 1) as u64);
+    let prepared = plan
+        .prepare(&AllBackends, &config, &scenario, &mut |s| progress.stage(s))
         .with_context(|| format!("preparing the monitor for `{}`", scenario.name()))?;
     let mut kept = FrameKeeper {
         per_frame: scenario.steps_per_frame(),
         ..FrameKeeper::default()
     };
-    let destination = args.viewer.destination(None)?;
     let prepare_s = started.elapsed().as_secs_f64();
     let loops_started = Instant::now();
+    let backends = progress.per_backend(&AllBackends, loop_stages);
+    let mut clock = progress.run_clock(scenario.duration_s());
     let ((result, backend), recorded) =
         recording(destination.as_ref(), scenario.name(), |rerun| {
-            let mut tee = Tee(vec![&mut kept]);
+            let mut tee = Tee(vec![&mut kept, &mut clock]);
             if let Some(r) = rerun {
                 tee.0.push(r);
             }
             stack::prepare::run_one(
-                &AllBackends,
+                &backends,
                 &prepared,
                 &prepared.experiment,
                 &scenario,
@@ -74,6 +88,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             )
         })?;
     let loops_s = loops_started.elapsed().as_secs_f64();
+    progress.stage(format!("writing the outputs to {}", args.out.display()));
     write_run(
         &args.out,
         &scenario,
@@ -83,6 +98,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         backend.as_ref(),
         !args.no_plots,
     )?;
+    progress.finish();
     println!(
         "{} ({} backend, {} predictor, {} errors, seed {}): {} frames -> {}",
         result.scenario,
@@ -106,11 +122,8 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(file) = recorded {
-        println!(
-            "recording -> {} (open it with `rerun {}`)",
-            file.display(),
-            file.display()
-        );
+        let (command, _) = crate::recording::viewer_command(&file);
+        println!("recording -> {} (open it with `{command}`)", file.display());
     }
     Ok(())
 }

@@ -4,11 +4,12 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use rerun_recorder::Destination;
+use crate::recording::Destination;
 
 /// Rerun recording options (at most one of them).
 #[derive(Debug, Args, Clone, Default)]
 #[group(multiple = false)]
+#[command(next_help_heading = "Rerun recording")]
 pub struct ViewerArgs {
     /// Write a Rerun recording of the monitored run to FILE (`.rrd`; open it with
     /// `rerun FILE`).
@@ -26,13 +27,17 @@ pub struct ViewerArgs {
 
 impl ViewerArgs {
     /// The destination chosen, or a file at `default` when none is (and a default
-    /// is given).
+    /// is given, and this build records: without the `rerun` feature a default is
+    /// dropped and any of the options is an error naming the feature).
+    ///
+    /// # Errors
+    /// A bad address, or a recording asked of a build without Rerun.
     pub fn destination(&self, default: Option<&Path>) -> anyhow::Result<Option<Destination>> {
-        let record = self.record.as_deref().or(default);
-        Ok(Destination::from_args(
-            record,
+        crate::recording::destination(
+            self.record.as_deref(),
             self.spawn,
             self.connect.as_deref(),
-        )?)
+            default,
+        )
     }
 }

@@ -18,34 +18,19 @@ use figure::plot_err;
 pub use figures::{HistogramFigure, StreamFigure, TrajectoryFigure};
 pub use paper::{DelayBarsFigure, TradeOffFigure};
 
-/// Where the PNG text font is looked for, first match wins; `OODWATCH_FONT` overrides.
-const FONT_PATHS: &[&str] = &[
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-];
+/// The font of every figure's text, shipped with the program: DejaVu Sans
+/// (Bitstream Vera licence, see `assets/fonts/DejaVuSans-LICENSE.txt`), so that
+/// plotting never depends on the fonts a machine has.
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 fn register_font() -> Result<(), String> {
-    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
-    FONT.get_or_init(|| {
-        let candidates: Vec<PathBuf> = std::env::var_os("OODWATCH_FONT")
-            .map(PathBuf::from)
-            .into_iter()
-            .chain(FONT_PATHS.iter().map(PathBuf::from))
-            .collect();
-        let path = candidates.iter().find(|p| p.is_file()).ok_or_else(|| {
-            format!(
-                "no TrueType font found for PNG text (set OODWATCH_FONT; looked in {})",
-                FONT_PATHS.join(", ")
-            )
-        })?;
-        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-            .map_err(|_| format!("{} is not a usable font", path.display()))
-    })
-    .clone()
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+                .map_err(|_| "the embedded font is not usable".to_owned())
+        })
+        .clone()
 }
 
 /// Writes `figure` to `dir/stem.svg` and `dir/stem.png`; returns the files written.

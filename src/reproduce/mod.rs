@@ -182,7 +182,11 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
 }
 
 fn progress(steps: u64) -> ProgressBar {
-    let bar = ProgressBar::new(steps);
+    let bar = if crate::output::quiet() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(steps)
+    };
     if let Ok(style) =
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
     {
@@ -194,7 +198,7 @@ fn progress(steps: u64) -> ProgressBar {
 /// Shows what is being done: on the bar, or as a timed line on stderr when there is
 /// no terminal to draw the bar on.
 fn stage(bar: &ProgressBar, message: String) {
-    if bar.is_hidden() {
+    if bar.is_hidden() && !crate::output::quiet() {
         eprintln!("[{:>6.1} s] {message}", bar.elapsed().as_secs_f64());
     }
     bar.set_message(message);

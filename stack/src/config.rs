@@ -181,7 +181,7 @@ impl Default for RunOptions {
             handover: DetectorKind::Mix,
             mtfa_hours: None,
             mtfa_frames: None,
-            takeover_s: 2.5,
+            takeover_s: crate::closed_loop::LoopConfig::default().takeover_s,
             trials: 1000,
             calibration_runs: 3,
             window: 30,

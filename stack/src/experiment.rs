@@ -33,6 +33,34 @@ pub struct ExperimentConfig {
     pub settle_s: f64,
 }
 
+/// Neighbours this close to the ego are predicted for its planner.
+pub const PREDICT_RADIUS_M: f64 = 80.0;
+
+impl ExperimentConfig {
+    /// The settings every pipeline run uses: `handover` after a takeover of
+    /// `takeover_s`, neighbours within [`PREDICT_RADIUS_M`] predicted, perturbations
+    /// within `perturbation_limits` found by 8 steps of gradient ascent, detectors
+    /// listening from `settle_s`.
+    pub fn standard(
+        handover: DetectorKind,
+        takeover_s: f64,
+        perturbation_limits: KinematicLimits,
+        settle_s: f64,
+    ) -> Self {
+        Self {
+            handover,
+            loop_config: LoopConfig {
+                takeover_s,
+                ..LoopConfig::default()
+            },
+            predict_radius_m: PREDICT_RADIUS_M,
+            perturbation_limits,
+            perturbation_search: Search::Gradient { steps: 8 },
+            settle_s,
+        }
+    }
+}
+
 /// One detector's verdict in the monitored run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DetectorResult {

@@ -5,13 +5,12 @@
 
 use anyhow::{Context, bail};
 use detector::{DetectorKind, DetectorOptions, McOptions};
-use predict::{ConstantVelocity, Dataset, KinematicLimits, Metric, Predictor, SavedModel, Search};
+use predict::{ConstantVelocity, Dataset, KinematicLimits, Metric, Predictor, SavedModel};
 use scenarios::Scenario;
 use sim::{BackendKind, Frame, TrafficBackend};
 
 use crate::backends::BackendFactory;
 use crate::calibration::{Calibration, CalibrationSpec, Pools, calibrate_detectors, collect_pools};
-use crate::closed_loop::LoopConfig;
 use crate::config::{PredictorSpec, RunConfig};
 use crate::experiment::{ExperimentConfig, ExperimentResult, perturbation_plans, run_experiment};
 use crate::monitor::{MonitorConfig, Watch};
@@ -313,51 +312,119 @@ pub fn prepare(
     config: &RunConfig,
     scenario: &Scenario,
 ) -> anyhow::Result<Prepared> {
-    let o = config.options();
-    let spec = run_calibration_spec(config, scenario);
-    let requested = o.backend;
-    let backend = backend_for(scenario, requested)?;
-    let predictor = predictor(&o.predictor, scenario)?;
-    let given = |name: &Option<String>, flag: &str| {
-        name.as_deref()
-            .map(|n| scenarios::resolve(n).with_context(|| format!("{flag} `{n}`")))
-            .transpose()
-    };
-    let refs = references(
-        scenario,
-        given(&o.id_scenario, "--id-scenario")?,
-        given(&o.ood_scenario, "--ood-scenario")?,
-    )?;
-    let limits = limits_of(backends, &refs.id, reference_backend(&refs.id, requested))
-        .with_context(|| format!("measuring plausible kinematics on `{}`", refs.id.name()))?;
-    let experiment = ExperimentConfig {
-        handover: o.handover,
-        loop_config: LoopConfig {
-            takeover_s: o.takeover_s,
-            ..LoopConfig::default()
-        },
-        predict_radius_m: PREDICT_RADIUS_M,
-        perturbation_limits: limits,
-        perturbation_search: Search::Gradient { steps: 8 },
-        settle_s: settle_s(scenario),
-    };
-    let pools = collect_from(
-        backends,
-        &refs,
-        scenario,
-        requested,
-        predictor.as_ref(),
-        o.metric,
-        o.calibration_runs,
-        &experiment,
-    )?;
-    let calibrated = calibrate_pools(&pools, &spec)?;
-    Ok(Prepared {
-        predictor,
-        calibrated,
-        experiment,
-        backend,
-    })
+    Plan::new(config, scenario)?.prepare(backends, config, scenario, &mut |_| {})
+}
+
+/// A preparation in two halves: [`Plan::new`] makes the quick checks (backend,
+/// predictor, reference scenarios) so that bad input fails at once;
+/// [`Plan::prepare`] does the long work (plausible kinematics, error pools,
+/// calibration), announcing each of its [`Plan::STAGES`] stages.
+pub struct Plan {
+    spec: CalibrationSpec,
+    /// The backend that runs the scenario.
+    pub backend: BackendKind,
+    predictor: Box<dyn Predictor>,
+    refs: References,
+}
+
+impl Plan {
+    /// The stages [`Plan::prepare`] announces.
+    pub const STAGES: usize = 3;
+
+    /// The calibration asked for, the backend of `scenario`, the predictor loaded
+    /// and the reference scenarios of the error pools.
+    ///
+    /// # Errors
+    /// A backend that cannot run the scenario, a predictor that cannot be loaded
+    /// or does not fit its sampling, a reference that does not exist.
+    pub fn new(config: &RunConfig, scenario: &Scenario) -> anyhow::Result<Self> {
+        let o = config.options();
+        let spec = run_calibration_spec(config, scenario);
+        let backend = backend_for(scenario, o.backend)?;
+        let predictor = predictor(&o.predictor, scenario)?;
+        let given = |name: &Option<String>, flag: &str| {
+            name.as_deref()
+                .map(|n| scenarios::resolve(n).with_context(|| format!("{flag} `{n}`")))
+                .transpose()
+        };
+        let refs = references(
+            scenario,
+            given(&o.id_scenario, "--id-scenario")?,
+            given(&o.ood_scenario, "--ood-scenario")?,
+        )?;
+        Ok(Self {
+            spec,
+            backend,
+            predictor,
+            refs,
+        })
+    }
+
+    /// Measures the plausible kinematics, collects the error pools and calibrates
+    /// the detectors, telling `stage` what each of the three steps does as it
+    /// starts.
+    ///
+    /// # Errors
+    /// Any step failing, with what it was doing.
+    pub fn prepare(
+        self,
+        backends: &dyn BackendFactory,
+        config: &RunConfig,
+        scenario: &Scenario,
+        stage: &mut dyn FnMut(String),
+    ) -> anyhow::Result<Prepared> {
+        let Self {
+            spec,
+            backend,
+            predictor,
+            refs,
+        } = self;
+        let o = config.options();
+        let requested = o.backend;
+        stage(format!(
+            "measuring plausible kinematics on {}",
+            refs.id.name()
+        ));
+        let limits = limits_of(backends, &refs.id, reference_backend(&refs.id, requested))
+            .with_context(|| format!("measuring plausible kinematics on `{}`", refs.id.name()))?;
+        let experiment =
+            ExperimentConfig::standard(o.handover, o.takeover_s, limits, settle_s(scenario));
+        let runs = match o.calibration_runs {
+            1 => "1 run".to_owned(),
+            n => format!("{n} runs"),
+        };
+        stage(if refs.same {
+            format!("collecting the error pools on {} ({runs})", refs.id.name())
+        } else {
+            format!(
+                "collecting the error pools on {} and {} ({runs} each)",
+                refs.id.name(),
+                refs.ood.name()
+            )
+        });
+        let pools = collect_from(
+            backends,
+            &refs,
+            scenario,
+            requested,
+            predictor.as_ref(),
+            o.metric,
+            o.calibration_runs,
+            &experiment,
+        )?;
+        stage(format!(
+            "calibrating {} detectors for {}",
+            spec.detectors.len(),
+            scenario.name()
+        ));
+        let calibrated = calibrate_pools(&pools, &spec)?;
+        Ok(Prepared {
+            predictor,
+            calibrated,
+            experiment,
+            backend,
+        })
+    }
 }
 
 /// Thresholds are calibrated on blocks of this many prediction horizons of recorded
@@ -370,9 +437,6 @@ pub const BLOCK_HORIZONS: usize = 5;
 /// to within the Monte Carlo error in all but pathological cases, and a detector
 /// that never fires on in-distribution errors costs a bounded time.
 pub const CENSOR_AT_TARGETS: f64 = 10.0;
-
-/// Neighbours this close to the ego are predicted for its planner.
-pub const PREDICT_RADIUS_M: f64 = 80.0;
 
 /// Runs the experiment of `scenario` with what `prepared` holds, under `experiment`
 /// (usually `prepared.experiment`; a batch varies its handover detector).

@@ -214,18 +214,13 @@ pub fn train(
 /// The experiment settings of the reproduction's runs, with perturbation limits
 /// measured on `table6_data`.
 pub fn experiment(table6_data: &Dataset, id: &Scenario) -> anyhow::Result<ExperimentConfig> {
-    Ok(ExperimentConfig {
-        handover: DetectorKind::Mix,
-        loop_config: LoopConfig::default(),
-        predict_radius_m: prepare::PREDICT_RADIUS_M,
-        perturbation_limits: KinematicLimits::measure(
-            table6_data,
-            id.sampling().frame_step_s,
-            1.0,
-        )?,
-        perturbation_search: Search::Gradient { steps: 8 },
-        settle_s: sources::SETTLE_S,
-    })
+    let limits = KinematicLimits::measure(table6_data, id.sampling().frame_step_s, 1.0)?;
+    Ok(ExperimentConfig::standard(
+        DetectorKind::Mix,
+        LoopConfig::default().takeover_s,
+        limits,
+        sources::SETTLE_S,
+    ))
 }
 
 /// Table 6: mean errors of `predictor` on `windows` windows, clean and with one

@@ -49,6 +49,26 @@ pub fn ok(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Checks the error report of a failed command: one line `error: …` for a failed
+/// command (exit 1); for a usage error (exit 2) the `error: …` line first, then
+/// clap's values and tips, ending with the pointer to `--help`. Returns the first
+/// line.
+pub fn error_report(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    let first = err.lines().next().unwrap_or_default().to_owned();
+    assert!(first.starts_with("error: "), "{err}");
+    match o.status.code() {
+        Some(2) => assert!(
+            err.trim_end()
+                .ends_with("For more information, try '--help'."),
+            "{err}"
+        ),
+        Some(1) => assert_eq!(err.trim_end().lines().count(), 1, "{err}"),
+        other => panic!("exit status {other:?}: {err}"),
+    }
+    first
+}
+
 /// The standard error of a run.
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
