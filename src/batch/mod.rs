@@ -2,7 +2,6 @@
 //! parallel, each finished run written atomically, resumable, summarised.
 
 mod atomic;
-mod spec;
 mod summary;
 
 use std::path::{Path, PathBuf};
@@ -15,7 +14,7 @@ use stack::experiment::ExperimentConfig;
 use stack::prepare::{Prepared, prepare, run_one};
 use stack::record::{NullRecorder, Recorder};
 
-pub use spec::{BatchSpec, predictor_label};
+pub use stack::batch::{BatchSpec, predictor_label};
 
 use crate::backends::AllBackends;
 use crate::recording::recording;

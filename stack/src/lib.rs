@@ -7,7 +7,8 @@
 //! takeover and a human-driver model, the [`Recorder`](record::Recorder) trait
 //! with its null and in-memory recorders, error pools and threshold
 //! [`calibration`], the three-run [`experiment`], training windows
-//! ([`samples`]), one validated run configuration ([`config`]) and the pipeline
+//! ([`samples`]), one validated run configuration ([`config`]) that flags and
+//! batch files ([`batch`]) both turn into, and the pipeline
 //! that turns it into a prepared, calibrated experiment ([`prepare`],
 //! [`sources`], [`reproduction`]).
 //!
@@ -40,6 +41,7 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
 pub mod backends;
+pub mod batch;
 pub mod calibration;
 pub mod closed_loop;
 pub mod config;

@@ -7,10 +7,10 @@
 
 use std::path::Path;
 
+use crate::config::{PredictorSpec, RunConfig, RunOptions};
 use anyhow::Context;
 use detector::DetectorKind;
 use serde::Deserialize;
-use stack::{PredictorSpec, RunConfig, RunOptions};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
