@@ -1,5 +1,5 @@
 //! The entity paths of a recording. They are part of the program's interface (the
-//! README lists them, tests read them back): change them only on purpose.
+//! docs/rerun.md lists them, tests read them back): change them only on purpose.
 //!
 //! Every path sits under an optional prefix (`demo` puts each scenario under its
 //! name; `run` and `batch` use none).

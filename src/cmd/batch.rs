@@ -10,7 +10,7 @@ use crate::batch::{BatchSpec, run_batch};
 /// Arguments of `batch`.
 #[derive(Debug, Args)]
 pub struct BatchArgs {
-    /// The batch file (TOML, a `[batch]` table; see the README).
+    /// The batch file (TOML, a `[batch]` table; see docs/formats.md).
     file: PathBuf,
     /// Parallel runs (default: one per core).
     #[arg(long, value_name = "N")]
