@@ -6,17 +6,17 @@
 //! alphabetical order, so a file's layout does not depend on field order here.
 
 use detector::{DetectorKind, Gmm};
-use predict::{Metric, PredictorKind};
 use scenarios::Scenario;
 use serde::Serialize;
 use sim::BackendKind;
-use stack::closed_loop::Outcome;
-use stack::experiment::{DetectorResult, ExperimentResult};
+use stack::experiment::ExperimentResult;
 use stack::prepare::Prepared;
+use stack::{RunConfig, RunOptions};
 
 /// The version of the layout of `result.json` and `summary.json`; raised when a
-/// field changes meaning or goes.
-pub const SCHEMA_VERSION: u32 = 1;
+/// field is added, changes meaning or goes (2: `result.json` records the run's
+/// settings).
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";
@@ -75,65 +75,38 @@ pub struct CalibrationRecord {
     pub detectors: Vec<CalibratedDetector>,
 }
 
-/// `result.json`: what one run measured.
+/// `result.json`: what one run measured (the run's [`ExperimentResult`] without
+/// its error stream, which is `stream.csv`), how it was calibrated and with what
+/// settings.
 #[derive(Debug, Serialize)]
 pub struct ResultFile<'a> {
     /// [`SCHEMA_VERSION`].
     pub schema_version: u32,
-    /// Scenario name.
-    pub scenario: &'a str,
-    /// Seed.
-    pub seed: u64,
-    /// Backend.
-    pub backend: BackendKind,
-    /// Predictor.
-    pub predictor: PredictorKind,
+    /// What the run measured.
+    #[serde(flatten)]
+    pub result: &'a ExperimentResult,
     /// The label of the predictor in a batch (kind and model file stem).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub predictor_label: Option<String>,
-    /// Metric watched.
-    pub metric: Metric,
-    /// OOD onset.
-    pub onset_s: Option<f64>,
-    /// Monitor frame step.
-    pub frame_step_s: f64,
-    /// Frames between a prediction and its score.
-    pub scoring_lag_frames: usize,
-    /// The detector that hands over.
-    pub handover_detector: DetectorKind,
-    /// Whether the run was open loop (a replay).
-    pub open_loop: bool,
     /// The scenario's length, in a batch (its exposure).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
-    /// Outcomes per handover policy.
-    pub outcomes: &'a [Outcome],
-    /// Each detector's verdict.
-    pub detectors: &'a [DetectorResult],
     /// The calibration.
     pub calibration: CalibrationRecord,
+    /// Every setting of the run, as a batch file would give it.
+    pub settings: &'a RunOptions,
 }
 
 impl<'a> ResultFile<'a> {
-    /// The result file of `result`, calibrated as `prepared` says.
-    pub fn new(result: &'a ExperimentResult, prepared: &Prepared) -> Self {
+    /// The result file of `result`, run with `config` and calibrated as `prepared`
+    /// says.
+    pub fn new(result: &'a ExperimentResult, prepared: &Prepared, config: &'a RunConfig) -> Self {
         let cal = &prepared.calibrated;
         Self {
             schema_version: SCHEMA_VERSION,
-            scenario: &result.scenario,
-            seed: result.seed,
-            backend: result.backend,
-            predictor: result.predictor,
+            result,
             predictor_label: None,
-            metric: result.metric,
-            onset_s: result.onset_s,
-            frame_step_s: result.frame_step_s,
-            scoring_lag_frames: result.scoring_lag_frames,
-            handover_detector: result.handover_detector,
-            open_loop: result.open_loop,
             duration_s: None,
-            outcomes: &result.outcomes,
-            detectors: &result.detectors,
             calibration: CalibrationRecord {
                 pre_source: cal.sources.0.clone(),
                 post_source: cal.sources.1.clone(),
@@ -153,6 +126,7 @@ impl<'a> ResultFile<'a> {
                     })
                     .collect(),
             },
+            settings: config.options(),
         }
     }
 }

@@ -114,7 +114,7 @@ pub fn write_run(
     let results_path = dir.join(RESULT_FILE);
     write_atomic(
         &results_path,
-        to_json(&ResultFile::new(result, prepared))?.as_bytes(),
+        to_json(&ResultFile::new(result, prepared, &prepared.config))?.as_bytes(),
     )?;
     files.push(results_path);
 

@@ -102,7 +102,14 @@ pub fn run_batch(
             out.display()
         );
     }
+    if out.join("runs").exists() {
+        check_identity(out, spec)?;
+    }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    write_atomic(
+        &out.join(IDENTITY_FILE),
+        to_json(&spec.identity())?.as_bytes(),
+    )?;
     let done = |k: &RunKey| run_dir(out, spec, &names, k).join(RESULT_FILE).is_file();
     let todo: Vec<RunKey> = keys.iter().filter(|k| !done(k)).cloned().collect();
     let skipped = keys.len() - todo.len();
@@ -191,6 +198,37 @@ pub fn run_batch(
     })
 }
 
+/// The record of what a batch folder's runs share (see
+/// [`stack::batch::BatchIdentity`]).
+pub const IDENTITY_FILE: &str = "batch.json";
+
+/// Refuses to resume into `out` unless its runs were made with the settings of
+/// `spec` (scenarios and seeds may have been added), naming what differs.
+fn check_identity(out: &Path, spec: &BatchSpec) -> anyhow::Result<()> {
+    let path = out.join(IDENTITY_FILE);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => bail!(
+            "{} holds runs but no {IDENTITY_FILE}, so the settings they were made with \
+             cannot be checked: start the batch in another --out",
+            out.display()
+        ),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    let recorded: stack::batch::BatchIdentity = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a batch record", path.display()))?;
+    let differences = recorded.differences(&spec.identity());
+    if !differences.is_empty() {
+        bail!(
+            "{} holds runs made with other settings ({} differ from the batch file): resuming \
+             would mix them in one summary; start the batch in another --out",
+            out.display(),
+            differences.join(", ")
+        );
+    }
+    Ok(())
+}
+
 fn progress(len: u64, what: &'static str) -> ProgressBar {
     let bar = if crate::output::quiet() {
         ProgressBar::hidden()
@@ -232,10 +270,11 @@ fn run_and_write(
         run_one(&AllBackends, prepared, &experiment, &seeded, recorder)
     })?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let config = spec.config(k.predictor, k.handover)?;
     let file = ResultFile {
         predictor_label: Some(predictor_label(&spec.predictors[k.predictor])),
         duration_s: Some(seeded.duration_s()),
-        ..ResultFile::new(&result, prepared)
+        ..ResultFile::new(&result, prepared, &config)
     };
     // result.json is written last: its presence marks the run finished.
     write_atomic(

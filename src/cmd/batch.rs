@@ -15,7 +15,8 @@ pub struct BatchArgs {
     /// Parallel runs (default: one per core).
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
-    /// Output folder: runs/…/result.json per run, summary.csv and summary.md.
+    /// Output folder: runs/…/result.json per run, batch.json (what the runs share),
+    /// summary.csv and summary.md.
     #[arg(long, value_name = "DIR", default_value = "out/batch")]
     out: PathBuf,
     /// Continue a batch in --out: finished runs are kept and skipped.

@@ -92,7 +92,14 @@ impl BatchSpec {
             anyhow::anyhow!("{}{at}: {field}{}", path.display(), e.message())
         })?;
         let b = raw.batch;
-        let base = path.parent().unwrap_or(Path::new("."));
+        // Files named in the batch are relative to its folder, made absolute so that
+        // the batch reads the same from any working folder (its record too).
+        let folder = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let absolute = folder.canonicalize().ok();
+        let base = absolute.as_deref().unwrap_or(folder);
         let fail = |field: &str, what: String| {
             let at = key_line(&text, field).map_or_else(String::new, |l| format!(":{l}"));
             anyhow::anyhow!("{}{at}: batch.{field}: {what}", path.display())
@@ -148,6 +155,22 @@ impl BatchSpec {
             .into_iter()
             .map(|p| p.resolved_against(base))
             .collect();
+        for (i, p) in predictors.iter().enumerate() {
+            if let Some(q) = predictors[..i]
+                .iter()
+                .find(|q| predictor_label(q) == predictor_label(p))
+            {
+                return Err(fail(
+                    "predictors",
+                    format!(
+                        "`{q}` and `{p}` would both be labelled `{}` (kind and model file \
+                         stem), so their runs would share one folder: give the model files \
+                         different names",
+                        predictor_label(p)
+                    ),
+                ));
+            }
+        }
         options.predictor = predictors[0].clone();
         options.handover = first_handover;
         let settings = RunConfig::new(options).map_err(|e| fail(e.key, e.reason))?;
@@ -208,4 +231,65 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
                 .is_some_and(|rest| rest.trim_start().starts_with('='))
         })
         .map(|i| i + 1)
+}
+
+/// What a batch's runs must share to be summarised together: everything but the
+/// scenarios and seeds (which a resumed batch may extend). Written to the batch
+/// folder as `batch.json`; `--resume` compares it with the batch file's.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BatchIdentity {
+    /// The layout of this record.
+    pub schema_version: u32,
+    /// The predictors, in order.
+    pub predictors: Vec<PredictorSpec>,
+    /// The handover detectors, in order.
+    pub handover: Vec<DetectorKind>,
+    /// The settings every run shares.
+    pub settings: RunOptions,
+}
+
+/// The version of [`BatchIdentity`]'s layout.
+pub const IDENTITY_VERSION: u32 = 1;
+
+impl BatchSpec {
+    /// The identity of this batch's runs.
+    pub fn identity(&self) -> BatchIdentity {
+        BatchIdentity {
+            schema_version: IDENTITY_VERSION,
+            predictors: self.predictors.clone(),
+            handover: self.handover.clone(),
+            settings: self.settings.options().clone(),
+        }
+    }
+}
+
+impl BatchIdentity {
+    /// The names of the fields in which `self` and `other` differ (settings by
+    /// their own key), in a stable order.
+    pub fn differences(&self, other: &Self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.predictors != other.predictors {
+            out.push("predictors".to_owned());
+        }
+        if self.handover != other.handover {
+            out.push("handover".to_owned());
+        }
+        let (a, b) = (
+            toml::Value::try_from(&self.settings).ok(),
+            toml::Value::try_from(&other.settings).ok(),
+        );
+        match (a, b) {
+            (Some(toml::Value::Table(a)), Some(toml::Value::Table(b))) => {
+                let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+                out.extend(
+                    keys.into_iter()
+                        .filter(|k| a.get(*k) != b.get(*k))
+                        .map(|k| (*k).clone()),
+                );
+            }
+            _ if self.settings != other.settings => out.push("settings".to_owned()),
+            _ => {}
+        }
+        out
+    }
 }

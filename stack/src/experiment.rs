@@ -127,7 +127,9 @@ pub struct ExperimentResult {
     pub outcomes: Vec<Outcome>,
     /// Each detector's alarms in the monitored run.
     pub detectors: Vec<DetectorResult>,
-    /// The monitored run's error stream.
+    /// The monitored run's error stream (not serialised with the rest: it is a
+    /// table of its own).
+    #[serde(skip)]
     pub stream: Vec<StreamRow>,
 }
 

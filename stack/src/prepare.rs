@@ -300,6 +300,8 @@ pub struct Prepared {
     pub experiment: ExperimentConfig,
     /// The backend that runs the scenario.
     pub backend: BackendKind,
+    /// The configuration it was prepared from.
+    pub config: RunConfig,
 }
 
 /// Loads the predictor, measures the perturbation limits and calibrates the
@@ -423,6 +425,7 @@ impl Plan {
             calibrated,
             experiment,
             backend,
+            config: config.clone(),
         })
     }
 }
