@@ -50,5 +50,8 @@ if doctor="$("$lean" doctor 2>&1)" || ! grep -q 'without the `python` feature' <
     exit 1
 fi
 rm -rf "$lean_out"
+# The end-to-end tests of a build without the default features (compiled out of
+# the default build).
+cargo test -p oodwatch --no-default-features --test cli_features
 echo "== cargo test"
 cargo test --workspace
