@@ -52,6 +52,10 @@ pub enum Command {
     /// How much a single-frame adversarial perturbation of the history hurts a
     /// predictor: mean ADE, FDE and RMSE, clean and attacked (the paper's Table 6).
     Perturb(cmd::perturb::PerturbArgs),
+    /// A scenario's traffic beside recorded traffic, as a predictor sees both:
+    /// error quantiles, KS and Wasserstein distances, speed, acceleration, jerk and
+    /// headway, and a quantile-quantile figure.
+    Realism(cmd::realism::RealismArgs),
     /// Train a learned predictor (ridge or GRU) on in-distribution traffic.
     Train(cmd::train::TrainArgs),
     /// The paper's tables and figures on our backends and predictors, with each of its

@@ -69,7 +69,9 @@ fn rows(file: &Path) -> BTreeMap<(String, String), usize> {
     rows
 }
 
-/// `straight-perturbed`, cut to 40 s with the attack from 25 s.
+/// `straight-perturbed`, cut to 40 s with the attack from 25 s, and an attack of
+/// 2 m rather than 0.5 m, so that it stands out from the tracker's noise and the
+/// handover it starts is recorded too.
 fn short_scenario(d: &Path) -> PathBuf {
     let library = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/src/library");
     let text = std::fs::read_to_string(library.join("straight-perturbed.toml")).unwrap();
@@ -81,7 +83,8 @@ fn short_scenario(d: &Path) -> PathBuf {
         .replace("duration_s = 90.0", "duration_s = 40.0")
         .replace("time_s = 40.0", "time_s = 25.0")
         .replace("duration_s = 50.0", "duration_s = 15.0")
-        .replace("onset_s = 40.0", "onset_s = 25.0");
+        .replace("onset_s = 40.0", "onset_s = 25.0")
+        .replace("magnitude_m = 0.5", "magnitude_m = 2.0");
     assert_ne!(text, short);
     let path = d.join("short.toml");
     std::fs::write(&path, short).unwrap();

@@ -157,15 +157,19 @@ fn a_native_run_replayed_from_its_csv_has_the_same_error_stream() {
         "native/trajectories.csv",
         "oodwatch",
         (0.0, 90.0),
-        "ego = 0\n\n[monitor]\ntarget = 1\n\n[ood]\nonset_s = 40.0\n",
+        // The built-in's tracker with the same seed: the same observations.
+        "ego = 0\n\n[monitor]\ntarget = 1\n\n[ood]\nonset_s = 40.0\n\n[perception]\nposition_noise_m = { min = 0.05, max = 0.5 }\ncorrelation_s = 0.3\n",
     );
     let replayed = d.join("replayed");
+    // The seed of `straight-deceptive`, which seeds its tracker.
     let mut args = vec![
         "run",
         toml.to_str().unwrap(),
         "--out",
         replayed.to_str().unwrap(),
         "--no-plots",
+        "--seed",
+        "2",
     ];
     args.extend(FAST);
     ok(&oodwatch(&args));

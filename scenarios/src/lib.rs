@@ -51,23 +51,29 @@
 #![warn(clippy::unwrap_used, clippy::expect_used)]
 
 mod check;
+mod drivers;
 mod error;
 mod library;
 mod load;
 mod locate;
+mod perception;
 mod scenario;
 pub mod spec;
+mod spread;
 pub mod time;
 mod validate;
 mod validate_agents;
 mod validate_backend;
 mod validate_replay;
 
+pub use drivers::{DriverModel, DriverParams};
 pub use error::{Invalid, ScenarioError};
 pub use library::{BUILTINS, Builtin, builtin, resolve};
+pub use perception::{Perception, ScoreAgainst};
 pub use scenario::{
-    Arm, BackendOptions, Deviation, DeviationKind, DriverParams, EGO_ID, Ego, HighwayEnvId,
-    HighwayEnvOptions, IntersectionRoad, Monitor, NativeOptions, Normal, PlacedAgent, Placement,
-    Preset, Range, Replay, ReplayFormat, Road, Sampling, Scenario, Side, Simulated, Source,
-    StraightRoad, StraightToIntersection, SumoJunction, SumoOptions, Traffic, Turn, TurnRatios,
+    Arm, BackendOptions, Deviation, DeviationKind, EGO_ID, Ego, HighwayEnvId, HighwayEnvOptions,
+    IntersectionRoad, Monitor, NativeOptions, Normal, PlacedAgent, Placement, Preset, Range,
+    Replay, ReplayFormat, Road, Sampling, Scenario, Side, Simulated, Source, StraightRoad,
+    StraightToIntersection, SumoJunction, SumoOptions, Traffic, Turn, TurnRatios,
 };
+pub use spread::Spread;

@@ -58,7 +58,12 @@ impl Scenario {
                     ego,
                     agents,
                 };
-                (duration_s, step_s, sampling, Source::Simulated(world))
+                (
+                    duration_s,
+                    step_s,
+                    sampling,
+                    Source::Simulated(Box::new(world)),
+                )
             }
             Some(r) => {
                 validate_replay::nothing_simulated(&spec)?;
@@ -81,6 +86,7 @@ impl Scenario {
         let deviations = validate_agents::deviations(&spec.deviations, cast, duration_s)?;
         let ood_onset_s = validate_agents::ood_onset(spec.ood.onset_s, duration_s)?;
         let backends = validate_backend::backends(&spec.backend, step_s, &source)?;
+        let perception = crate::perception::perception(spec.perception.as_ref())?;
         Ok(Scenario {
             name: spec.scenario.name,
             description: spec.scenario.description,
@@ -93,6 +99,7 @@ impl Scenario {
             deviations,
             ood_onset_s,
             backends,
+            perception,
         })
     }
 

@@ -7,6 +7,9 @@
 use std::fmt;
 use std::path::PathBuf;
 
+use crate::drivers::{DriverModel, DriverParams};
+use crate::perception::Perception;
+
 /// Agent id of the ego vehicle. Placed agents have ids from 1; background vehicles
 /// get the ids after the largest placed id, in the order they appear.
 pub const EGO_ID: u32 = 0;
@@ -25,6 +28,7 @@ pub struct Scenario {
     pub(crate) deviations: Vec<Deviation>,
     pub(crate) ood_onset_s: Option<f64>,
     pub(crate) backends: BackendOptions,
+    pub(crate) perception: Perception,
 }
 
 impl Scenario {
@@ -73,7 +77,7 @@ impl Scenario {
     /// Road, traffic, ego and placed agents, when the traffic is simulated.
     pub fn simulated(&self) -> Option<&Simulated> {
         match &self.source {
-            Source::Simulated(s) => Some(s),
+            Source::Simulated(s) => Some(s.as_ref()),
             Source::Replay(_) => None,
         }
     }
@@ -100,6 +104,16 @@ impl Scenario {
     /// `[backend.highway_env]`), validated.
     pub fn backends(&self) -> &BackendOptions {
         &self.backends
+    }
+    /// How the monitor observes the other agents (`[perception]`).
+    pub fn perception(&self) -> &Perception {
+        &self.perception
+    }
+    /// The same scenario observed through another tracker model.
+    #[must_use]
+    pub fn with_perception(mut self, perception: Perception) -> Self {
+        self.perception = perception;
+        self
     }
 }
 
@@ -311,27 +325,6 @@ pub struct TurnRatios {
     pub right: f64,
 }
 
-/// IDM and MOBIL parameters shared by all background drivers.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DriverParams {
-    /// IDM desired time headway T.
-    pub time_headway_s: f64,
-    /// IDM jam distance s0.
-    pub min_gap_m: f64,
-    /// IDM maximum acceleration a.
-    pub max_accel_mps2: f64,
-    /// IDM comfortable deceleration b.
-    pub comfort_decel_mps2: f64,
-    /// MOBIL politeness p in [0, 1].
-    pub politeness: f64,
-    /// MOBIL switching threshold.
-    pub change_threshold_mps2: f64,
-    /// MOBIL safe deceleration limit of the new follower.
-    pub safe_decel_mps2: f64,
-    /// Duration of a normal lane change.
-    pub lane_change_s: f64,
-}
-
 /// Background traffic.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Traffic {
@@ -347,8 +340,11 @@ pub struct Traffic {
     pub width_m: Range,
     /// Turning shares at intersections.
     pub turns: TurnRatios,
-    /// Driver parameters.
+    /// The central driver parameters ([`DriverModel::central`]); what the SUMO and
+    /// highway-env backends give every driver.
     pub driver: DriverParams,
+    /// The driver population the native simulator draws each driver from.
+    pub drivers: DriverModel,
 }
 
 /// Where a vehicle starts.
@@ -418,13 +414,15 @@ pub enum Monitor {
         /// The radius.
         radius_m: f64,
     },
+    /// Every agent but the ego, wherever it is (`all = true`).
+    All,
 }
 
 /// Where a scenario's traffic comes from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Source {
     /// A traffic simulator builds it from the road, the traffic and the agents.
-    Simulated(Simulated),
+    Simulated(Box<Simulated>),
     /// It is read from a file of recorded trajectories.
     Replay(Replay),
 }
@@ -747,6 +745,14 @@ impl fmt::Display for Scenario {
                 Some(t) => format!("{t} s"),
                 None => "none".to_owned(),
             }
-        )
+        )?;
+        if !self.perception.is_exact() {
+            write!(
+                f,
+                ", observed with position noise {} m",
+                self.perception.position_noise_m
+            )?;
+        }
+        Ok(())
     }
 }

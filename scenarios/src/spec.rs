@@ -7,6 +7,8 @@
 
 use serde::Deserialize;
 
+use crate::spread::Spread;
+
 /// A whole scenario file.
 ///
 /// A scenario is either simulated (`[road]` and `[ego]` given, `[traffic]` and
@@ -42,6 +44,23 @@ pub struct ScenarioSpec {
     /// `[backend.*]`: options for specific backends.
     #[serde(default)]
     pub backend: BackendSpec,
+    /// `[perception]`: how the monitor observes the other agents (exact when absent).
+    pub perception: Option<PerceptionSpec>,
+}
+
+/// `[perception]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerceptionSpec {
+    /// Stationary standard deviation of the position error per axis (a number, or a
+    /// spread drawn per agent).
+    pub position_noise_m: Option<Spread>,
+    /// Correlation time of the position error.
+    pub correlation_s: Option<f64>,
+    /// Probability that an agent is missing from one monitor frame.
+    pub dropout_prob: Option<f64>,
+    /// `observed` (default) or `truth`.
+    pub score_against: Option<String>,
 }
 
 /// `[scenario]`.
@@ -168,26 +187,31 @@ pub struct TrafficSpec {
     pub driver: Option<DriverSpec>,
 }
 
-/// `[traffic.driver]`: IDM and MOBIL parameters.
+/// `[traffic.driver]`: IDM and MOBIL parameters, each a number or a spread drawn
+/// per driver (the lane-change duration per manoeuvre), and the random acceleration.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriverSpec {
     /// IDM desired time headway T.
-    pub time_headway_s: Option<f64>,
+    pub time_headway_s: Option<Spread>,
     /// IDM jam distance s0.
-    pub min_gap_m: Option<f64>,
+    pub min_gap_m: Option<Spread>,
     /// IDM maximum acceleration a.
-    pub max_accel_mps2: Option<f64>,
+    pub max_accel_mps2: Option<Spread>,
     /// IDM comfortable deceleration b.
-    pub comfort_decel_mps2: Option<f64>,
+    pub comfort_decel_mps2: Option<Spread>,
     /// MOBIL politeness p.
-    pub politeness: Option<f64>,
+    pub politeness: Option<Spread>,
     /// MOBIL switching threshold.
-    pub change_threshold_mps2: Option<f64>,
+    pub change_threshold_mps2: Option<Spread>,
     /// MOBIL safe deceleration limit of the new follower.
-    pub safe_decel_mps2: Option<f64>,
+    pub safe_decel_mps2: Option<Spread>,
     /// Duration of a normal lane change.
-    pub lane_change_s: Option<f64>,
+    pub lane_change_s: Option<Spread>,
+    /// Standard deviation of the random acceleration.
+    pub accel_noise_mps2: Option<f64>,
+    /// Correlation time of the random acceleration.
+    pub accel_noise_s: Option<f64>,
 }
 
 /// `[ego]`.
@@ -248,6 +272,8 @@ pub struct MonitorSpec {
     pub agents: Option<Vec<i64>>,
     /// Monitor every agent within this distance of the ego.
     pub radius_m: Option<f64>,
+    /// Monitor every agent (the ego excepted), wherever it is.
+    pub all: Option<bool>,
 }
 
 /// `[[deviations]]`; the magnitude field depends on `kind`.

@@ -3,8 +3,8 @@
 use crate::check::{Check, absent, count, non_negative, one_of, positive, required, within};
 use crate::error::Invalid;
 use crate::scenario::{
-    DriverParams, IntersectionRoad, Normal, Preset, Range, Road, Sampling, StraightRoad,
-    StraightToIntersection, Traffic, TurnRatios,
+    IntersectionRoad, Normal, Preset, Range, Road, Sampling, StraightRoad, StraightToIntersection,
+    Traffic, TurnRatios,
 };
 use crate::spec::{DriverSpec, HeaderSpec, RoadSpec, SamplingSpec, TrafficSpec};
 
@@ -316,7 +316,7 @@ pub(crate) fn traffic(t: &TrafficSpec, road: &Road) -> Check<Traffic> {
             }
         }
     };
-    let driver = driver(t.driver.as_ref().unwrap_or(&DriverSpec::default()))?;
+    let drivers = crate::drivers::drivers(t.driver.as_ref().unwrap_or(&DriverSpec::default()))?;
     let traffic = Traffic {
         vehicles,
         inflow_vph,
@@ -324,7 +324,8 @@ pub(crate) fn traffic(t: &TrafficSpec, road: &Road) -> Check<Traffic> {
         length_m,
         width_m,
         turns,
-        driver,
+        driver: drivers.central(),
+        drivers,
     };
     fits(&traffic, road)?;
     Ok(traffic)
@@ -347,7 +348,7 @@ fn fits(t: &Traffic, road: &Road) -> Check<()> {
     let (lane_count, lane_length_m) = initial_lanes(road);
     let per_lane = t.vehicles.div_ceil(lane_count);
     let spacing_m = lane_length_m / f64::from(per_lane);
-    let needed_m = t.length_m.max + t.driver.min_gap_m + 1.0;
+    let needed_m = t.length_m.max + t.drivers.min_gap_m.bounds().1 + 1.0;
     if spacing_m < needed_m {
         return Err(Invalid::new(
             "traffic.vehicles",
@@ -369,30 +370,4 @@ pub(crate) fn initial_lanes(road: &Road) -> (u32, f64) {
         Road::Intersection(r) => (4 * r.lanes, r.arm_length_m),
         Road::StraightToIntersection(r) => (r.lanes, r.approach_length_m),
     }
-}
-
-fn driver(d: &DriverSpec) -> Check<DriverParams> {
-    let f = |name: &str, v: Option<f64>, default: f64| -> Check<f64> {
-        positive(&format!("traffic.driver.{name}"), v.unwrap_or(default))
-    };
-    let politeness = within(
-        "traffic.driver.politeness",
-        d.politeness.unwrap_or(0.2),
-        0.0,
-        1.0,
-    )?;
-    let change_threshold_mps2 = non_negative(
-        "traffic.driver.change_threshold_mps2",
-        d.change_threshold_mps2.unwrap_or(0.1),
-    )?;
-    Ok(DriverParams {
-        time_headway_s: f("time_headway_s", d.time_headway_s, 1.5)?,
-        min_gap_m: f("min_gap_m", d.min_gap_m, 2.0)?,
-        max_accel_mps2: f("max_accel_mps2", d.max_accel_mps2, 1.5)?,
-        comfort_decel_mps2: f("comfort_decel_mps2", d.comfort_decel_mps2, 2.0)?,
-        politeness,
-        change_threshold_mps2,
-        safe_decel_mps2: f("safe_decel_mps2", d.safe_decel_mps2, 4.0)?,
-        lane_change_s: f("lane_change_s", d.lane_change_s, 3.0)?,
-    })
 }

@@ -273,17 +273,28 @@ impl<'a> Cast<'a> {
 }
 
 pub(crate) fn monitor(m: &MonitorSpec, cast: Cast<'_>) -> Check<Monitor> {
-    let given = [m.target.is_some(), m.agents.is_some(), m.radius_m.is_some()];
+    let all = m.all.unwrap_or(false);
+    let given = [
+        m.target.is_some(),
+        m.agents.is_some(),
+        m.radius_m.is_some(),
+        all,
+    ];
     if given.iter().filter(|g| **g).count() > 1 {
-        let field = if m.radius_m.is_some() {
+        let field = if all {
+            "monitor.all"
+        } else if m.radius_m.is_some() {
             "monitor.radius_m"
         } else {
             "monitor.agents"
         };
         return Err(Invalid::new(
             field,
-            "give one of `target`, `agents` and `radius_m`, not several",
+            "give one of `target`, `agents`, `radius_m` and `all`, not several",
         ));
+    }
+    if all {
+        return Ok(Monitor::All);
     }
     if let Some(t) = m.target {
         return Ok(Monitor::Target {
@@ -320,7 +331,7 @@ pub(crate) fn monitor(m: &MonitorSpec, cast: Cast<'_>) -> Check<Monitor> {
         }),
         (None, _) => Err(Invalid::new(
             "monitor",
-            "give `target = ID`, `agents = [ID, ...]` or `radius_m = R`",
+            "give `target = ID`, `agents = [ID, ...]`, `radius_m = R` or `all = true`",
         )),
     }
 }

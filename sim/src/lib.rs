@@ -4,7 +4,7 @@
 //! following and MOBIL lane changes in [`idm`], right of way at intersections), the
 //! [`TrafficBackend`] trait and its native implementation [`NativeBackend`], the
 //! [`ReplayBackend`] of recorded trajectories ([`replay`]), the
-//! [`Frame`] / [`AgentState`] data every later stage consumes, running a scenario
+//! [`Frame`] / [`AgentState`] data every later stage consumes, what a tracker observes of it ([`perception`]), running a scenario
 //! to the end ([`run()`]) and the trajectory CSV format ([`trajectories`]).
 //!
 //! **Not for:** the driving stack under test — predictions, the monitor, the
@@ -45,6 +45,7 @@ pub mod junction;
 mod kind;
 mod native;
 pub mod network;
+pub mod perception;
 pub mod replay;
 pub mod run;
 pub mod trajectories;
@@ -53,5 +54,6 @@ pub use backend::{BackendError, EgoCommand, TrafficBackend};
 pub use frame::{AgentId, AgentState, Frame, LaneId, Size};
 pub use kind::{BackendKind, UnknownBackend};
 pub use native::{NativeBackend, NativeStats, scenario_lane_lines};
+pub use perception::Tracker;
 pub use replay::ReplayBackend;
 pub use run::{RunError, RunSummary, run};

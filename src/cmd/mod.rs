@@ -12,6 +12,7 @@ pub mod experiment_args;
 pub mod fit;
 pub mod moments;
 pub mod perturb;
+pub mod realism;
 pub mod reproduce;
 pub mod run;
 pub mod scenarios;
@@ -34,6 +35,7 @@ pub fn execute(command: Command) -> anyhow::Result<()> {
         Command::Batch(args) => batch::execute(args),
         Command::Demo(args) => demo::execute(args),
         Command::Perturb(args) => perturb::execute(args),
+        Command::Realism(args) => realism::execute(args),
         Command::Reproduce(args) => reproduce::execute(args),
         Command::Doctor(args) => doctor::execute(args),
         Command::Completions(args) => {

@@ -1,11 +1,13 @@
 //! Figures, each written as PNG and SVG (plotters): of a run, the trajectories, the
 //! error stream with every detector's statistic against its threshold (the paper's
 //! Fig. 8) and error histograms with the fitted mixtures (Fig. 5); of the
-//! reproduction, delays at one MTFA (Fig. 9) and delay against MTFA (Fig. 10).
+//! reproduction, delays at one MTFA (Fig. 9) and delay against MTFA (Fig. 10); of
+//! `realism`, quantile–quantile panels of a scenario against recordings.
 
 mod figure;
 mod figures;
 mod paper;
+mod realism;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -17,6 +19,7 @@ pub use figure::Figure;
 use figure::plot_err;
 pub use figures::{HistogramFigure, StreamFigure, TrajectoryFigure};
 pub use paper::{DelayBarsFigure, TradeOffFigure};
+pub use realism::QqFigure;
 
 /// The font of every figure's text, shipped with the program: DejaVu Sans
 /// (Bitstream Vera licence, see `assets/fonts/DejaVuSans-LICENSE.txt`), so that

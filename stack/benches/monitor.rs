@@ -1,8 +1,9 @@
 //! Cost of one monitor frame with 100 monitored agents: constant-velocity
 //! predictions, the three error metrics, and the six detectors (one per metric
-//! slot, two slots per metric).
+//! slot, two slots per metric), with exact perception and through the tracker of
+//! the built-in `straight-id`.
 //!
-//! `cargo bench -p sim --bench monitor`
+//! `cargo bench -p stack --bench monitor`
 
 #![allow(missing_docs)]
 
@@ -82,19 +83,33 @@ fn monitor_frame(c: &mut Criterion) {
         settle_s: 0.0,
     };
     let stream = frames(100, 400);
-    let mut monitor = Monitor::new(&cv, config);
-    // Warm up past the first L_I + L_O frames, so every agent predicts and scores.
-    for fr in &stream[..20] {
-        monitor.observe(fr).unwrap();
+    let tracked = scenarios::builtin("straight-id")
+        .and_then(|b| b.load())
+        .expect("built-in");
+    for (name, perceiving) in [
+        ("monitor_frame_100_agents_cv_3_metrics_6_detectors", None),
+        (
+            "monitor_frame_100_agents_cv_3_metrics_6_detectors_with_tracker",
+            Some(&tracked),
+        ),
+    ] {
+        let mut monitor = Monitor::new(&cv, config.clone());
+        if let Some(s) = perceiving {
+            monitor = monitor.perceiving(s);
+        }
+        // Warm up past the first L_I + L_O frames, so every agent predicts and scores.
+        for fr in &stream[..20] {
+            monitor.observe(fr).unwrap();
+        }
+        let mut i = 20;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let fr = &stream[i];
+                i = if i + 1 == stream.len() { 20 } else { i + 1 };
+                black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
+            })
+        });
     }
-    let mut i = 20;
-    c.bench_function("monitor_frame_100_agents_cv_3_metrics_6_detectors", |b| {
-        b.iter(|| {
-            let fr = &stream[i];
-            i = if i + 1 == stream.len() { 20 } else { i + 1 };
-            black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
-        })
-    });
 }
 
 criterion_group!(benches, monitor_frame);

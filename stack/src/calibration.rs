@@ -109,7 +109,7 @@ pub fn pools_from_frames(
             .iter()
             .map(|d| d.time_s + d.duration_s + lag_s)
             .reduce(f64::max);
-        let mut monitor = Monitor::new(predictor, config.clone());
+        let mut monitor = Monitor::new(predictor, config.clone()).perceiving(seeded);
         // (agent, after the onset) → index of its stream in this run.
         let mut open: std::collections::BTreeMap<(u32, bool), usize> = Default::default();
         for frame in frames {

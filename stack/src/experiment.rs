@@ -251,7 +251,7 @@ pub fn run_experiment(
     let frame_step_s = scenario.sampling().frame_step_s;
     // The monitored run, recorded, then the two comparison runs.
     let mut world = backend()?;
-    let mut monitor = Monitor::new(predictor, monitor_config.clone());
+    let mut monitor = Monitor::new(predictor, monitor_config.clone()).perceiving(scenario);
     let mut rec = StreamRecorder {
         inner: &mut *recorder,
         slots: monitor_config.slots.len(),
@@ -295,7 +295,7 @@ pub fn run_experiment(
         &[Handover::Never, Handover::Oracle][..]
     };
     for &handover in comparisons {
-        let mut monitor = Monitor::new(predictor, monitor_config.clone());
+        let mut monitor = Monitor::new(predictor, monitor_config.clone()).perceiving(scenario);
         let mut other = backend()?;
         outcomes.push(closed_loop(
             other.as_mut(),

@@ -10,7 +10,8 @@
 //! ([`samples`]), one validated run configuration ([`config`]) that flags and
 //! batch files ([`batch`]) both turn into, and the pipeline
 //! that turns it into a prepared, calibrated experiment ([`prepare`],
-//! [`sources`], [`reproduction`]).
+//! [`sources`], [`reproduction`]); and [`realism`], a scenario's traffic beside
+//! recorded traffic as a predictor sees both.
 //!
 //! **Not for:** simulating traffic (the `sim` crate, behind its
 //! `TrafficBackend` trait), statistics (`detector`), predictors themselves
@@ -50,6 +51,7 @@ pub mod experiment;
 pub mod monitor;
 pub mod open_loop;
 pub mod prepare;
+pub mod realism;
 pub mod record;
 pub mod reproduction;
 pub mod samples;

@@ -59,7 +59,8 @@ pub fn predictor(spec: &PredictorSpec, scenario: &Scenario) -> anyhow::Result<Bo
 }
 
 /// Training windows (every agent, stride one frame) from `runs` seeds of `scenario`
-/// (a replay is one recording: it gives its windows once).
+/// (a replay is one recording: it gives its windows once), as the scenario's
+/// perception observes them.
 pub fn training_data(
     backends: &dyn BackendFactory,
     backend: BackendKind,
@@ -70,10 +71,9 @@ pub fn training_data(
     let mut recorded = Vec::new();
     for r in 0..distinct_runs(scenario, runs) {
         let seeded = scenario.clone().with_seed(seed + r);
-        recorded.push(
-            record_frames(backends.make(backend)?.as_mut(), &seeded)
-                .with_context(|| format!("running `{}` with seed {}", scenario.name(), seed + r))?,
-        );
+        let frames = record_frames(backends.make(backend)?.as_mut(), &seeded)
+            .with_context(|| format!("running `{}` with seed {}", scenario.name(), seed + r))?;
+        recorded.push(sim::perception::observe_run(&seeded, &frames));
     }
     dataset_from_frames(scenario, &recorded)
 }
@@ -136,6 +136,7 @@ pub fn limits_of(
     let seeded = reference.clone().with_seed(CALIBRATION_SEED);
     let frames = record_frames(backends.make(backend)?.as_mut(), &seeded)
         .with_context(|| format!("running `{}`", reference.name()))?;
+    let frames = sim::perception::observe_run(&seeded, &frames);
     let horizon_s = s.future_frames as f64 * s.frame_step_s;
     let before_onset = |made_s: f64| {
         reference

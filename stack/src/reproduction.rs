@@ -100,8 +100,12 @@ pub fn record(
                 })
                 .collect()
         };
-    let frames_of =
-        |v: Vec<(Scenario, Vec<Frame>)>| v.into_iter().map(|(_, f)| f).collect::<Vec<_>>();
+    // What the predictors learn from and are attacked on: the observed frames.
+    let frames_of = |v: Vec<(Scenario, Vec<Frame>)>| {
+        v.iter()
+            .map(|(s, f)| sim::perception::observe_run(s, f))
+            .collect::<Vec<_>>()
+    };
     let train = if learned {
         let recorded = frames_of(runs(id, TRAIN_SEED, settings.train_runs)?);
         Some(prepare::dataset_from_frames(id, &recorded)?)

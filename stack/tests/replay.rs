@@ -543,8 +543,11 @@ fn a_native_run_replayed_from_its_csv_gives_the_same_error_streams() {
         "oodwatch",
         (0.0, native.duration_s()),
         "preset = \"apolloscape\"",
-        "ego = 0\n\n[monitor]\ntarget = 1\n\n[ood]\nonset_s = 40.0\n",
-    );
+        // The built-in's tracker with the same seed: the same observations.
+        "ego = 0\n\n[monitor]\ntarget = 1\n\n[ood]\nonset_s = 40.0\n\n[perception]\nposition_noise_m = { min = 0.05, max = 0.5 }\ncorrelation_s = 0.3\n",
+    )
+    .with_seed(native.seed());
+    assert_eq!(replayed.perception(), native.perception());
     let mut make = || Ok::<Box<dyn TrafficBackend>, BackendError>(Box::new(ReplayBackend::new()));
     let (again, _) = run_experiment(
         &mut make,

@@ -83,13 +83,27 @@ pub fn tree(out: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
             let p = e.path();
             if p.is_dir() {
                 stack.push(p);
-            } else {
-                found.insert(
-                    p.strip_prefix(out).unwrap().to_path_buf(),
-                    std::fs::read(&p).unwrap(),
-                );
+            } else if let Ok(bytes) = std::fs::read(&p) {
+                // A file may be renamed away between the listing and the read
+                // while a batch is still writing: it is simply not there yet.
+                found.insert(p.strip_prefix(out).unwrap().to_path_buf(), bytes);
             }
         }
     }
     found
+}
+
+/// The folder of real recordings shared with the project (`../shared/realdata`),
+/// if this checkout has it. Tests that need it print a notice and skip without it.
+pub fn realdata() -> Option<PathBuf> {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/realdata");
+    if d.is_dir() {
+        Some(d)
+    } else {
+        eprintln!(
+            "notice: {} is absent; the test of real recordings is skipped",
+            d.display()
+        );
+        None
+    }
 }

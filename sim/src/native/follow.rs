@@ -1,7 +1,9 @@
 //! Longitudinal driving: who is ahead of whom (per-lane sorted lists, so the search
 //! is linear in the number of vehicles), and each vehicle's acceleration.
 
-use scenarios::EGO_ID;
+use rand::Rng;
+use rand_distr::StandardNormal;
+use scenarios::{DriverParams, EGO_ID};
 
 use super::world::World;
 use crate::backend::EgoCommand;
@@ -18,6 +20,9 @@ const DIVERGE_M: f64 = 8.0;
 /// A vehicle changing lanes keeps blocking its old lane while its offset from the
 /// new lane's centre is larger than this.
 pub(crate) const GHOST_OFFSET_M: f64 = 0.5;
+
+/// Below this speed a driver ignores the random acceleration.
+const NOISE_MIN_SPEED_MPS: f64 = 2.0;
 
 /// Where drivers stop before the stop line.
 pub(crate) const STOP_MARGIN_M: f64 = 1.0;
@@ -66,6 +71,29 @@ impl World {
                 speed_mps: g.speed_mps,
             })
             .min_by(|a, b| a.gap_m.total_cmp(&b.gap_m))
+    }
+
+    /// While vehicle `i` changes lanes and its body is still partly in the lane it
+    /// left, the nearest vehicle ahead of it in that lane, as a leader (it must not
+    /// run into a slower vehicle it is pulling out from behind).
+    fn old_lane_leader(&self, i: usize, t: f64) -> Option<Leader> {
+        let v = &self.vehicles[i];
+        let (from, ramp) = (v.change_from?, v.lane_change?);
+        if ramp.at(t).0.abs() <= GHOST_OFFSET_M {
+            return None;
+        }
+        let list = &self.order[from];
+        let start = list.partition_point(|&j| self.vehicles[j].s_m < v.s_m);
+        match list[start..].iter().find(|&&j| j != i) {
+            Some(&j) => {
+                let u = &self.vehicles[j];
+                Some(Leader {
+                    gap_m: u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0,
+                    speed_mps: u.speed_mps,
+                })
+            }
+            None => self.leader_beyond(from, v.s_m, v.length_m, i),
+        }
     }
 
     /// The leader of a vehicle of length `length_m` at `s` on `lane`, looking past the
@@ -146,14 +174,19 @@ impl World {
         }
     }
 
-    /// The distance within which a driver at `speed_mps` decides at a stop line.
-    pub(crate) fn decision_distance_m(&self, speed_mps: f64) -> f64 {
-        speed_mps * speed_mps / (2.0 * self.params.comfort_decel_mps2) + speed_mps + 5.0
+    /// The distance within which the driver of vehicle `i` decides at a stop line.
+    pub(crate) fn decision_distance_m(&self, i: usize) -> f64 {
+        let v = &self.vehicles[i];
+        v.speed_mps * v.speed_mps / (2.0 * v.driver.comfort_decel_mps2) + v.speed_mps + 5.0
     }
 
     /// Computes every vehicle's acceleration for this step from the current state.
     pub(crate) fn accelerations(&mut self) {
         let t = self.time_s();
+        let noise = self.traffic.drivers.accel_noise_mps2;
+        // AR(1) with the configured correlation time, stationary deviation `noise`.
+        let rho = (-self.step_s / self.traffic.drivers.accel_noise_s).exp();
+        let innovation = noise * (1.0 - rho * rho).sqrt();
         for lane in 0..self.order.len() {
             for k in 0..self.order[lane].len() {
                 let i = self.order[lane][k];
@@ -164,9 +197,37 @@ impl World {
                 {
                     leader = Some(g);
                 }
-                let a = self.acceleration(i, leader, t);
+                if let Some(o) = self.old_lane_leader(i, t)
+                    && leader.is_none_or(|l| o.gap_m < l.gap_m)
+                {
+                    leader = Some(o);
+                }
+                let mut a = self.acceleration(i, leader, t);
+                if noise > 0.0 {
+                    a = self.add_noise(i, a, rho, innovation);
+                }
                 self.vehicles[i].accel_mps2 = a;
             }
+        }
+    }
+
+    /// Advances the random acceleration of vehicle `i` and adds it to `a`. The
+    /// ego and scripted vehicles drive without it; a driver braking harder than
+    /// comfortably, or crawling, ignores it (it never pushes a vehicle over a stop
+    /// line or into its leader).
+    fn add_noise(&mut self, i: usize, a: f64, rho: f64, innovation: f64) -> f64 {
+        let v = &self.vehicles[i];
+        if v.id == EGO_ID || v.scripted {
+            return a;
+        }
+        let z: f64 = self.rng.sample(StandardNormal);
+        let n = rho * v.noise_mps2 + innovation * z;
+        let v = &mut self.vehicles[i];
+        v.noise_mps2 = n;
+        if a < -v.driver.comfort_decel_mps2 || v.speed_mps < NOISE_MIN_SPEED_MPS {
+            a
+        } else {
+            (a + n).max(-MAX_BRAKING_MPS2)
         }
     }
 
@@ -182,31 +243,32 @@ impl World {
         let net = &self.network;
         let lane = &net.lanes[v.lane];
         let desired = v.desired_mps.min(lane.speed_limit_mps);
-        let mut a = idm_accel(&self.params, v.speed_mps, desired, leader);
+        let p = &v.driver;
+        let mut a = idm_accel(p, v.speed_mps, desired, leader);
         // Slow down in time for a lower limit on the next lane (turns).
         if let Some(next) = net.next_lane(v.lane, v.turn) {
             let limit = net.lanes[next].speed_limit_mps;
             let dist = lane.length_m() - v.s_m - v.length_m / 2.0;
             if v.speed_mps > limit && dist > 0.0 {
-                let brake_m = (v.speed_mps * v.speed_mps - limit * limit)
-                    / (2.0 * self.params.comfort_decel_mps2);
+                let brake_m =
+                    (v.speed_mps * v.speed_mps - limit * limit) / (2.0 * p.comfort_decel_mps2);
                 if dist < brake_m + v.speed_mps {
                     a = a.min((limit * limit - v.speed_mps * v.speed_mps) / (2.0 * dist.max(1.0)));
                 }
             } else if dist <= 0.0 && v.speed_mps > limit {
-                a = a.min(-self.params.comfort_decel_mps2);
+                a = a.min(-p.comfort_decel_mps2);
             }
         }
         // Stop at the stop line without the right of way.
         if v.grant.is_none()
             && self.junction
             && let Some(d) = self.to_stop_line(i)
-            && d < self.decision_distance_m(v.speed_mps)
+            && d < self.decision_distance_m(i)
         {
-            a = a.min(self.stop_within(v.speed_mps, desired, d));
+            a = a.min(stop_within(p, v.speed_mps, desired, d));
         }
         if let Some(gap) = self.yield_gap_m(i) {
-            a = a.min(self.stop_within(v.speed_mps, desired, gap));
+            a = a.min(stop_within(p, v.speed_mps, desired, gap));
         }
         if let Some((until_s, decel)) = v.braking
             && t < until_s
@@ -214,17 +276,6 @@ impl World {
             a = a.min(-decel);
         }
         a.max(-MAX_BRAKING_MPS2)
-    }
-
-    /// IDM towards a line `distance_m` ahead of the front bumper, stopping
-    /// [`STOP_MARGIN_M`] before it (the obstacle sits beyond the line by the jam
-    /// distance IDM keeps).
-    fn stop_within(&self, speed_mps: f64, desired_mps: f64, distance_m: f64) -> f64 {
-        let stop = Leader {
-            gap_m: distance_m - STOP_MARGIN_M + self.params.min_gap_m,
-            speed_mps: 0.0,
-        };
-        idm_accel(&self.params, speed_mps, desired_mps, Some(stop))
     }
 
     /// Moves every vehicle by one step (ballistic update, speed kept non-negative).
@@ -242,4 +293,15 @@ impl World {
             }
         }
     }
+}
+
+/// IDM of a driver with parameters `p` towards a line `distance_m` ahead of the
+/// front bumper, stopping [`STOP_MARGIN_M`] before it (the obstacle sits beyond the
+/// line by the jam distance IDM keeps).
+fn stop_within(p: &DriverParams, speed_mps: f64, desired_mps: f64, distance_m: f64) -> f64 {
+    let stop = Leader {
+        gap_m: distance_m - STOP_MARGIN_M + p.min_gap_m,
+        speed_mps: 0.0,
+    };
+    idm_accel(p, speed_mps, desired_mps, Some(stop))
 }

@@ -2,7 +2,7 @@
 
 use std::collections::VecDeque;
 
-use scenarios::Turn;
+use scenarios::{DriverParams, Turn};
 
 use crate::network::LaneIndex;
 
@@ -13,6 +13,8 @@ pub(crate) struct Arrival {
     pub(super) length_m: f64,
     pub(super) width_m: f64,
     pub(super) turn: Turn,
+    /// The driver's own IDM and MOBIL parameters.
+    pub(super) driver: DriverParams,
 }
 
 /// The inflow stream of one group of entry lanes.

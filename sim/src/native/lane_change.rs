@@ -1,6 +1,8 @@
 //! Discretionary lane changes (MOBIL) between neighbouring road lanes, and the
 //! forced late lane change of a deviation.
 
+use rand::Rng;
+use rand_distr::StandardNormal;
 use scenarios::{EGO_ID, Side, Turn};
 
 use super::vehicle::Ramp;
@@ -55,7 +57,7 @@ impl World {
         let desired = v
             .desired_mps
             .min(self.network.lanes[v.lane].speed_limit_mps);
-        idm_accel(&self.params, v.speed_mps, desired, leader)
+        idm_accel(&v.driver, v.speed_mps, desired, leader)
     }
 
     /// `lead` as the leader of `follower` in the same lane (across the wrap of a
@@ -91,7 +93,8 @@ impl World {
         let p = tl.partition_point(|&j| self.vehicles[j].s_m < v.s_m);
         let new_leader_idx = tl.get(p).copied();
         let new_follower = self.behind(target, p, i);
-        let min_gap = self.params.min_gap_m + CHANGE_MARGIN_M;
+        let own = &v.driver;
+        let min_gap = own.min_gap_m + CHANGE_MARGIN_M;
         if let Some(l) = new_leader_idx {
             let closing = (v.speed_mps - self.vehicles[l].speed_mps).max(0.0);
             if self.leader_of_at(i, l).gap_m < min_gap + CLOSING_TIME_S * closing {
@@ -104,7 +107,7 @@ impl World {
                 return None;
             }
         }
-        let window = v.length_m + self.params.min_gap_m + CHANGE_MARGIN_M + 3.0;
+        let window = v.length_m + own.min_gap_m + CHANGE_MARGIN_M + 3.0;
         if self.ghosts[target]
             .iter()
             .any(|&g| (self.vehicles[g].s_m - v.s_m).abs() < window)
@@ -168,11 +171,12 @@ impl World {
             old_follower_now_mps2: of_now,
             old_follower_after_mps2: of_after,
         };
-        if own_after < -self.params.safe_decel_mps2 || !mobil_accepts(&self.params, &m, bias) {
+        let d = &self.vehicles[i].driver;
+        if own_after < -d.safe_decel_mps2 || !mobil_accepts(d, &m, bias) {
             return None;
         }
         let incentive =
-            own_after - own_now + self.params.politeness * (nf_after - nf_now + of_after - of_now);
+            own_after - own_now + d.politeness * (nf_after - nf_now + of_after - of_now);
         Some(Candidate {
             target,
             slot: p,
@@ -253,11 +257,21 @@ impl World {
                 (a, b) => a.or(b),
             };
             if let Some(o) = best {
-                let duration = self.params.lane_change_s;
+                let duration = self.draw_lane_change_s();
                 self.change_lane(i, o.target, o.slot, duration);
                 self.vehicles[i].accel_mps2 = self.vehicles[i].accel_mps2.min(o.own_after);
             }
         }
+    }
+
+    /// The duration of a new discretionary lane change, drawn per manoeuvre.
+    fn draw_lane_change_s(&mut self) -> f64 {
+        let spread = self.traffic.drivers.lane_change_s;
+        if spread.is_fixed() {
+            return spread.central();
+        }
+        let (u, z): (f64, f64) = (self.rng.random(), self.rng.sample(StandardNormal));
+        spread.value(u, z)
     }
 
     /// The neighbour lane of vehicle `i` on `side`, if lane changes are possible there.

@@ -95,11 +95,17 @@ impl World {
         } else {
             Turn::Straight
         };
+        let model = self.traffic.drivers;
+        let driver = model.draw(|spread| {
+            let (u, z): (f64, f64) = (self.rng.random(), self.rng.sample(StandardNormal));
+            spread.value(u, z)
+        });
         Arrival {
             desired_mps: desired.max(0.5),
             length_m,
             width_m,
             turn,
+            driver,
         }
     }
 
@@ -122,6 +128,8 @@ impl World {
             desired_mps: a.desired_mps,
             turn: a.turn,
             mobil: true,
+            driver: a.driver,
+            noise_mps2: 0.0,
             lane_change: None,
             change_from: None,
             drift: None,
@@ -153,6 +161,7 @@ impl World {
             length_m: ego.length_m,
             width_m: ego.width_m,
             turn: ego.turn,
+            driver: self.params,
         };
         let mut v = self.new_vehicle(scenarios::EGO_ID, lane, s, ego.speed_mps, &arrival);
         v.mobil = false;
@@ -164,6 +173,7 @@ impl World {
                 length_m: a.length_m,
                 width_m: a.width_m,
                 turn: a.turn,
+                driver: self.params,
             };
             let mut v = self.new_vehicle(a.id, lane, s, a.speed_mps, &arrival);
             v.mobil = a.lane_changes;
@@ -224,7 +234,8 @@ impl World {
                     (2.0 * self.params.comfort_decel_mps2 * (d - STOP_MARGIN_M).max(0.0)).sqrt()
                 });
                 let v = &mut self.vehicles[i];
-                let safe = ((gap - self.params.min_gap_m) / self.params.time_headway_s).max(0.0);
+                let p = &v.driver;
+                let safe = ((gap - p.min_gap_m) / p.time_headway_s).max(0.0);
                 v.speed_mps = v.desired_mps.min(limit).min(safe).min(stoppable);
             }
         }
@@ -294,7 +305,7 @@ impl World {
                     Some(u) => (u.s_m - u.length_m / 2.0 - a.length_m, u.speed_mps),
                     None => (f64::INFINITY, f64::INFINITY),
                 };
-                let p = &self.params;
+                let p = &a.driver;
                 let wanted =
                     p.min_gap_m + 0.5 * p.time_headway_s * a.desired_mps.min(leader_speed + 2.0);
                 if gap >= wanted.max(p.min_gap_m + 2.0) {

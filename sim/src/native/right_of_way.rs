@@ -80,7 +80,7 @@ impl World {
             return true;
         };
         let (vi, vj) = (&self.vehicles[i], &self.vehicles[j]);
-        let p = &self.params;
+        let p = &vj.driver;
         let front_j = self.position_on(j, cj) + vj.length_m / 2.0;
         let stop_j = vj.speed_mps * vj.speed_mps / (2.0 * p.comfort_decel_mps2) + 2.0;
         if enter_j - front_j < stop_j {
@@ -94,7 +94,8 @@ impl World {
         );
         let limit_i = self.network.lanes[ci].speed_limit_mps.min(vi.desired_mps);
         let rear_i = self.position_on(i, ci) - vi.length_m / 2.0;
-        let clear_i = earliest_time_s(exit_i - rear_i, vi.speed_mps, p.max_accel_mps2, limit_i);
+        let accel_i = vi.driver.max_accel_mps2;
+        let clear_i = earliest_time_s(exit_i - rear_i, vi.speed_mps, accel_i, limit_i);
         clear_i + GAP_MARGIN_S < arrive_j
     }
 
@@ -150,10 +151,10 @@ impl World {
             let Some(d) = self.to_stop_line(i) else {
                 continue;
             };
-            let v = &self.vehicles[i];
-            if d >= self.decision_distance_m(v.speed_mps) {
+            if d >= self.decision_distance_m(i) {
                 continue;
             }
+            let v = &self.vehicles[i];
             // Approaches have connectors; a lane without one has nowhere to request.
             let Some(connector) = self.network.next_lane(a, v.turn) else {
                 continue;
@@ -211,7 +212,7 @@ impl World {
     /// Whether the exit lane of connector `c` has room for vehicle `i` to leave the box.
     fn exit_has_room(&self, i: usize, c: LaneIndex) -> bool {
         let exit = self.network.lanes[c].successors[0];
-        let need = self.vehicles[i].length_m + self.params.min_gap_m;
+        let need = self.vehicles[i].length_m + self.vehicles[i].driver.min_gap_m;
         self.order[exit].first().is_none_or(|&j| {
             let u = &self.vehicles[j];
             u.s_m - u.length_m / 2.0 > need

@@ -1,6 +1,6 @@
 //! The state of one vehicle in the native simulator.
 
-use scenarios::Turn;
+use scenarios::{DriverParams, Turn};
 
 use crate::frame::AgentId;
 use crate::geometry::smoothstep;
@@ -58,6 +58,10 @@ pub(crate) struct Vehicle {
     pub turn: Turn,
     /// Whether MOBIL may change its lane.
     pub mobil: bool,
+    /// The driver's IDM and MOBIL parameters.
+    pub driver: DriverParams,
+    /// The driver's random acceleration now (AR(1) in time).
+    pub noise_mps2: f64,
     /// A lane change in progress: offset from the new lane's centre, towards 0.
     pub lane_change: Option<Ramp>,
     /// The lane a lane change in progress started from.

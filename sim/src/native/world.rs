@@ -107,16 +107,19 @@ impl World {
             let (offset, rate) = v.lateral(t);
             let mut position = pose.position;
             let mut heading = pose.heading_rad;
+            let mut speed = v.speed_mps;
             if offset != 0.0 || rate != 0.0 {
                 position = position.plus(Vec2::from_heading(heading).left().scale(offset));
                 heading = wrap_angle(heading + rate.atan2(v.speed_mps));
+                // Along the heading: the lateral motion counts too.
+                speed = v.speed_mps.hypot(rate);
             }
             self.frame.agents.push(AgentState {
                 id: v.id,
                 x_m: position.x,
                 y_m: position.y,
                 heading_rad: heading,
-                speed_mps: v.speed_mps,
+                speed_mps: speed,
                 lane: LaneId(v.lane as u32),
             });
         }

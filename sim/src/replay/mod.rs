@@ -104,6 +104,37 @@ fn read(replay: &Replay) -> Result<Table, ReplayError> {
     }
 }
 
+/// The recording times of the first and last frame of `file` in `format` (for
+/// ApolloScape, of the rows of `object_types`), read without keeping its rows.
+///
+/// # Errors
+/// The file cannot be read or parsed, or holds no frame.
+pub fn span(
+    file: &std::path::Path,
+    format: ReplayFormat,
+    object_types: &[u8],
+) -> Result<(f64, f64), ReplayError> {
+    #[allow(clippy::reversed_empty_ranges)]
+    let none = 1..=0;
+    let table = match format {
+        ReplayFormat::Ngsim => ngsim::read(file, none)?,
+        ReplayFormat::Apolloscape => apolloscape::read(file, none, object_types)?,
+        ReplayFormat::Oodwatch => oodwatch::read(file)?,
+    };
+    let time = |n: i64| match &table.times_s {
+        Some(times) => times.get(&n).copied().unwrap_or(n as f64 * table.step_s),
+        None => n as f64 * table.step_s,
+    };
+    match table.frames {
+        Some((lo, hi)) => Ok((time(lo), time(hi))),
+        None => Err(ReplayError::Mismatch {
+            file: table.file.clone(),
+            field: "replay.file",
+            message: "holds no frame".to_owned(),
+        }),
+    }
+}
+
 /// The frame number of recording time `time_s`, if a frame is there.
 fn frame_at(table: &Table, time_s: f64) -> Option<i64> {
     match &table.times_s {
@@ -123,7 +154,7 @@ fn named_agents(scenario: &Scenario) -> Vec<(&'static str, AgentId)> {
     let mut named = match scenario.monitor() {
         Monitor::Target { agent } => vec![("monitor.target", *agent)],
         Monitor::Agents { agents } => agents.iter().map(|a| ("monitor.agents", *a)).collect(),
-        Monitor::Neighbours { .. } => Vec::new(),
+        Monitor::Neighbours { .. } | Monitor::All => Vec::new(),
     };
     named.extend(
         scenario

@@ -18,6 +18,8 @@ pub enum Watch {
         /// The radius.
         radius_m: f64,
     },
+    /// Every agent but the ego.
+    All,
 }
 
 impl From<&scenarios::Monitor> for Watch {
@@ -28,6 +30,7 @@ impl From<&scenarios::Monitor> for Watch {
             scenarios::Monitor::Neighbours { radius_m } => Self::Neighbours {
                 radius_m: *radius_m,
             },
+            scenarios::Monitor::All => Self::All,
         }
     }
 }

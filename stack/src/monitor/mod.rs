@@ -7,10 +7,17 @@
 //! only then do its errors reach the detectors. No future frame is ever read; the
 //! lag `L_O` frames is part of every alarm's delay.
 //!
+//! **Perception.** A monitor made [`Monitor::perceiving`] a scenario sees the world
+//! through that scenario's tracker ([`sim::Tracker`], the `[perception]` table):
+//! histories are the observed positions, and predictions are scored against the
+//! observed future (as datasets score them against their own annotations) or,
+//! with `score_against = "truth"`, against the true positions. Without it the
+//! monitor sees the true states.
+//!
 //! **Perturbation.** While a history perturbation is active for an agent, the history
 //! its predictor sees has one frame moved adversarially ([`predict::perturb`], with
 //! the clean prediction as the objective, since the attacker cannot know the future);
-//! the errors are still scored against the true positions.
+//! the errors are still scored against the unperturbed positions.
 //!
 //! **Steps.** Each frame is tracking (which agents are followed), then per track
 //! scoring (the prediction due now), detection (its errors into the detectors)
@@ -29,6 +36,8 @@ mod tracking;
 
 use detector::Detector;
 use predict::{Point, PredictError, Predictor};
+use scenarios::{Scenario, ScoreAgainst};
+use sim::Tracker;
 use sim::frame::{AgentId, Frame};
 
 pub use config::{MonitorConfig, PerturbationPlan, Watch};
@@ -50,6 +59,10 @@ pub struct Monitor<'p> {
     /// Recycled point buffers, so that a frame allocates nothing in steady state.
     pool: Pool,
     truth: Vec<Point>,
+    /// The tracker between the world and the tracks, unless perception is exact.
+    tracker: Option<Tracker>,
+    /// Whether predictions are scored against the true positions.
+    score_truth: bool,
 }
 
 impl<'p> Monitor<'p> {
@@ -64,7 +77,22 @@ impl<'p> Monitor<'p> {
             frames_seen: 0,
             pool: Pool::default(),
             truth: Vec::new(),
+            tracker: None,
+            score_truth: false,
         }
+    }
+
+    /// The same monitor observing the world through `scenario`'s perception
+    /// model (`[perception]`): its frames go through a [`Tracker`] seeded by the
+    /// scenario, and predictions are scored against the observed or the true
+    /// positions as the model says. Without this, the monitor sees the true states.
+    #[must_use]
+    pub fn perceiving(mut self, scenario: &Scenario) -> Self {
+        let tracker = Tracker::new(scenario);
+        self.score_truth =
+            !tracker.is_exact() && tracker.model().score_against == ScoreAgainst::Truth;
+        self.tracker = (!tracker.is_exact()).then_some(tracker);
+        self
     }
 
     /// The configuration.
@@ -89,8 +117,8 @@ impl<'p> Monitor<'p> {
             .map(|t| t.detectors.iter().map(|d| d.statistic()).collect())
     }
 
-    /// Takes the next frame (frames must come at the scenario's frame step, in order)
-    /// and returns what it produced.
+    /// Takes the next true frame (frames must come at the scenario's frame step, in
+    /// order) and returns what it produced.
     ///
     /// # Errors
     /// Whatever the predictor returns.
@@ -100,8 +128,13 @@ impl<'p> Monitor<'p> {
         self.step.begin(k, frame.time_s, &mut self.pool);
         let window = (self.predictor.history_len(), self.predictor.horizon());
         let capacity = window.0.max(window.1) + 1;
+        let observed = match &mut self.tracker {
+            Some(t) => t.observe(frame),
+            None => frame,
+        };
+        let truth = self.score_truth.then_some(frame);
         self.tracks
-            .update(frame, k, &self.config, capacity, &mut self.pool);
+            .update(observed, truth, k, &self.config, capacity, &mut self.pool);
         for track in self.tracks.iter_mut() {
             let (truth, pool, step) = (&mut self.truth, &mut self.pool, &mut self.step);
             if let Some(errors) = scoring::score_due(track, window.1, truth, pool, step) {

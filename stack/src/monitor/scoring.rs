@@ -1,5 +1,6 @@
 //! Scoring: a prediction is scored once its last true frame has arrived, against
-//! the positions observed up to then, and never earlier.
+//! the positions observed up to then (or the true ones, when the scenario scores
+//! against the truth), and never earlier.
 
 use predict::{Errors, Point};
 
@@ -21,7 +22,7 @@ pub(super) fn score_due(
     let k = step.frame;
     let predicted = track.take_due(k, horizon)?;
     truth.clear();
-    truth.extend(track.last(horizon));
+    truth.extend(track.last_scored(horizon));
     let errors = Errors::of(&predicted, truth);
     pool.give(predicted);
     if !track.scored {

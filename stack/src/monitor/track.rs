@@ -17,6 +17,9 @@ pub(super) struct Track {
     capacity: usize,
     last_frame: Option<u64>,
     positions: VecDeque<Point>,
+    /// The true positions of the same frames, when predictions are scored against
+    /// the truth rather than the observations.
+    truth: VecDeque<Point>,
     /// `(frame made, prediction)`, oldest first.
     pending: VecDeque<(u64, Vec<Point>)>,
 }
@@ -30,22 +33,31 @@ impl Track {
             capacity,
             last_frame: None,
             positions: VecDeque::with_capacity(capacity),
+            truth: VecDeque::new(),
             pending: VecDeque::new(),
         }
     }
 
-    /// Records the position at frame `k`. A gap (the agent was not seen on the
+    /// Records the observed position at frame `k` (and the true one, when
+    /// predictions are scored against the truth). A gap (the agent was not seen on the
     /// previous frame) restarts the history and drops pending predictions, whose
     /// truth is incomplete; the detectors keep their state.
-    pub(super) fn push(&mut self, k: u64, p: Point, pool: &mut Pool) {
+    pub(super) fn push(&mut self, k: u64, p: Point, truth: Option<Point>, pool: &mut Pool) {
         if self.last_frame.is_some_and(|f| f + 1 != k) {
             self.positions.clear();
+            self.truth.clear();
             pool.give_all(self.pending.drain(..).map(|(_, v)| v));
         }
         if self.positions.len() == self.capacity {
             self.positions.pop_front();
         }
         self.positions.push_back(p);
+        if let Some(t) = truth {
+            if self.truth.len() == self.capacity {
+                self.truth.pop_front();
+            }
+            self.truth.push_back(t);
+        }
         self.last_frame = Some(k);
     }
 
@@ -59,6 +71,17 @@ impl Track {
             .iter()
             .skip(self.positions.len() - n)
             .copied()
+    }
+
+    /// The last `n` positions predictions are scored against, oldest first: the
+    /// true ones when they are kept, the observed ones otherwise.
+    pub(super) fn last_scored(&self, n: usize) -> impl Iterator<Item = Point> + '_ {
+        let kept = if self.truth.is_empty() {
+            &self.positions
+        } else {
+            &self.truth
+        };
+        kept.iter().skip(kept.len() - n).copied()
     }
 
     pub(super) fn schedule(&mut self, k: u64, predicted: Vec<Point>, horizon: usize) {

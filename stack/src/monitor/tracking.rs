@@ -20,13 +20,15 @@ pub(super) struct Tracks {
 }
 
 impl Tracks {
-    /// Updates the tracks from `frame`, monitor frame `k`: each followed agent's
-    /// position is pushed (a new agent gets a track holding `capacity`
-    /// positions) and marked scored or not; tracks of agents no longer followed
-    /// are dropped.
+    /// Updates the tracks from the observed `frame`, monitor frame `k`: each
+    /// followed agent's position is pushed (a new agent gets a track holding
+    /// `capacity` positions) and marked scored or not, with its true position from
+    /// `truth` when predictions are scored against the truth; tracks of agents no
+    /// longer followed are dropped.
     pub(super) fn update(
         &mut self,
         frame: &Frame,
+        truth: Option<&Frame>,
         k: u64,
         config: &MonitorConfig,
         capacity: usize,
@@ -47,7 +49,10 @@ impl Tracks {
             }
             let i = self.index_of(a.id, &config.slots, capacity);
             self.keep[i] = true;
-            self.tracks[i].push(k, p, pool);
+            let true_p = truth
+                .and_then(|t| t.agent(a.id))
+                .map(|t| Point::new(t.x_m, t.y_m));
+            self.tracks[i].push(k, p, true_p, pool);
             self.tracks[i].scored = scored;
         }
         let mut index = 0;
@@ -87,5 +92,6 @@ fn watched(watch: &Watch, id: AgentId, p: Point, ego: Option<Point>) -> bool {
         Watch::Agent(agent) => *agent == id,
         Watch::Agents(ids) => ids.binary_search(&id).is_ok(),
         Watch::Neighbours { radius_m } => ego.is_some_and(|e| e.distance(p) <= *radius_m),
+        Watch::All => true,
     }
 }

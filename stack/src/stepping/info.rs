@@ -22,7 +22,7 @@ pub(super) fn run_info<B: TrafficBackend + ?Sized>(
     match scenario.monitor() {
         scenarios::Monitor::Target { agent } => targets.push(*agent),
         scenarios::Monitor::Agents { agents } => targets.extend(agents),
-        scenarios::Monitor::Neighbours { .. } => {}
+        scenarios::Monitor::Neighbours { .. } | scenarios::Monitor::All => {}
     }
     targets.sort_unstable();
     targets.dedup();

@@ -1,0 +1,137 @@
+//! `[traffic.driver]`: the driver population. Each IDM and MOBIL parameter is one
+//! value for every driver or a [`Spread`] drawn per driver; the lane-change
+//! duration is drawn per manoeuvre; a small random acceleration (AR(1) in time)
+//! stands for what car-following models leave out.
+
+use crate::check::{Check, non_negative, positive};
+use crate::spec::DriverSpec;
+use crate::spread::Spread;
+
+/// One driver's IDM and MOBIL parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriverParams {
+    /// IDM desired time headway T.
+    pub time_headway_s: f64,
+    /// IDM jam distance s0.
+    pub min_gap_m: f64,
+    /// IDM maximum acceleration a.
+    pub max_accel_mps2: f64,
+    /// IDM comfortable deceleration b.
+    pub comfort_decel_mps2: f64,
+    /// MOBIL politeness p in [0, 1].
+    pub politeness: f64,
+    /// MOBIL switching threshold.
+    pub change_threshold_mps2: f64,
+    /// MOBIL safe deceleration limit of the new follower.
+    pub safe_decel_mps2: f64,
+    /// Duration of a normal lane change.
+    pub lane_change_s: f64,
+}
+
+/// The driver population of a scenario's background traffic.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriverModel {
+    /// IDM desired time headway T, per driver.
+    pub time_headway_s: Spread,
+    /// IDM jam distance s0, per driver.
+    pub min_gap_m: Spread,
+    /// IDM maximum acceleration a, per driver.
+    pub max_accel_mps2: Spread,
+    /// IDM comfortable deceleration b, per driver.
+    pub comfort_decel_mps2: Spread,
+    /// MOBIL politeness p in [0, 1], per driver.
+    pub politeness: Spread,
+    /// MOBIL switching threshold, per driver.
+    pub change_threshold_mps2: Spread,
+    /// MOBIL safe deceleration limit of the new follower, per driver.
+    pub safe_decel_mps2: Spread,
+    /// Duration of a normal lane change, per manoeuvre.
+    pub lane_change_s: Spread,
+    /// Standard deviation of the random acceleration added to every background
+    /// driver's (0: none).
+    pub accel_noise_mps2: f64,
+    /// Correlation time of that random acceleration.
+    pub accel_noise_s: f64,
+}
+
+impl DriverModel {
+    /// Every driver with the central values ([`Spread::central`]); what the SUMO
+    /// and highway-env backends use.
+    pub fn central(&self) -> DriverParams {
+        self.params(|s| s.central())
+    }
+
+    /// Whether every driver is the same and drives without noise.
+    pub fn is_uniform(&self) -> bool {
+        self.accel_noise_mps2 == 0.0 && self.per_driver().iter().all(|s| s.is_fixed())
+    }
+
+    /// One driver's parameters; `draw(spread)` is called for the per-driver
+    /// spreads that are not fixed, in field order (so a population without spread
+    /// uses no random numbers). The lane-change duration is the central one: it is
+    /// drawn per manoeuvre from [`DriverModel::lane_change_s`].
+    pub fn draw(&self, mut draw: impl FnMut(&Spread) -> f64) -> DriverParams {
+        self.params(|s| if s.is_fixed() { s.central() } else { draw(s) })
+    }
+
+    fn per_driver(&self) -> [Spread; 7] {
+        [
+            self.time_headway_s,
+            self.min_gap_m,
+            self.max_accel_mps2,
+            self.comfort_decel_mps2,
+            self.politeness,
+            self.change_threshold_mps2,
+            self.safe_decel_mps2,
+        ]
+    }
+
+    fn params(&self, mut value: impl FnMut(&Spread) -> f64) -> DriverParams {
+        DriverParams {
+            time_headway_s: value(&self.time_headway_s),
+            min_gap_m: value(&self.min_gap_m),
+            max_accel_mps2: value(&self.max_accel_mps2),
+            comfort_decel_mps2: value(&self.comfort_decel_mps2),
+            politeness: value(&self.politeness),
+            change_threshold_mps2: value(&self.change_threshold_mps2),
+            safe_decel_mps2: value(&self.safe_decel_mps2),
+            lane_change_s: self.lane_change_s.central(),
+        }
+    }
+}
+
+/// Validates `[traffic.driver]` (every key optional, with the defaults below).
+pub(crate) fn drivers(d: &DriverSpec) -> Check<DriverModel> {
+    let spread = |name: &str, v: Option<Spread>, default: f64, lo: f64, hi: f64| {
+        v.unwrap_or(Spread::Fixed(default))
+            .within(&format!("traffic.driver.{name}"), lo, hi)
+    };
+    // Strictly positive quantities: the lower bound is the smallest value that
+    // keeps the models well defined.
+    let pos = f64::MIN_POSITIVE;
+    let inf = f64::INFINITY;
+    Ok(DriverModel {
+        time_headway_s: spread("time_headway_s", d.time_headway_s, 1.5, pos, inf)?,
+        min_gap_m: spread("min_gap_m", d.min_gap_m, 2.0, pos, inf)?,
+        max_accel_mps2: spread("max_accel_mps2", d.max_accel_mps2, 1.5, pos, inf)?,
+        comfort_decel_mps2: spread("comfort_decel_mps2", d.comfort_decel_mps2, 2.0, pos, inf)?,
+        politeness: spread("politeness", d.politeness, 0.2, 0.0, 1.0)?,
+        change_threshold_mps2: spread(
+            "change_threshold_mps2",
+            d.change_threshold_mps2,
+            0.1,
+            0.0,
+            inf,
+        )?,
+        safe_decel_mps2: spread("safe_decel_mps2", d.safe_decel_mps2, 4.0, pos, inf)?,
+        lane_change_s: spread("lane_change_s", d.lane_change_s, 3.0, pos, inf)?,
+        accel_noise_mps2: non_negative(
+            "traffic.driver.accel_noise_mps2",
+            d.accel_noise_mps2.unwrap_or(0.0),
+        )?,
+        accel_noise_s: positive(
+            "traffic.driver.accel_noise_s",
+            d.accel_noise_s.unwrap_or(1.0),
+        )?,
+    })
+}
