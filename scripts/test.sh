@@ -30,7 +30,8 @@ if ldd "$lean" | grep -i python; then
     exit 1
 fi
 lean_out="$(mktemp -d)"
-if ! "$lean" demo --out "$lean_out" >"$lean_out/demo.log" 2>&1; then
+if ! "$lean" demo --out "$lean_out" --calibration-hours 0.5 --validation-hours 0.5 \
+    >"$lean_out/demo.log" 2>&1; then
     cat "$lean_out/demo.log" >&2
     echo "$lean demo failed (outputs in $lean_out)" >&2
     exit 1

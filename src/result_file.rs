@@ -11,12 +11,14 @@ use serde::Serialize;
 use sim::BackendKind;
 use stack::experiment::ExperimentResult;
 use stack::prepare::Prepared;
+use stack::system_calibration::SystemThreshold;
 use stack::{RunConfig, RunOptions};
 
 /// The version of the layout of `result.json` and `summary.json`; raised when a
 /// field is added, changes meaning or goes (2: `result.json` records the run's
-/// settings).
-pub const SCHEMA_VERSION: u32 = 2;
+/// settings; 3: thresholds are system-level, each detector records its
+/// per-stream threshold and its system calibration).
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";
@@ -48,12 +50,19 @@ fn components(g: &Gmm) -> Vec<Component> {
 pub struct CalibratedDetector {
     /// The detector.
     pub detector: DetectorKind,
-    /// Its threshold.
+    /// The threshold the monitor used (system level).
     pub threshold: f64,
-    /// The MTFA reached at that threshold (monitor frames).
+    /// The threshold calibrated for one error stream.
+    pub per_stream_threshold: f64,
+    /// The MTFA of one error stream at the per-stream threshold (monitor frames).
     pub mtfa_frames: f64,
     /// Its standard error.
     pub mtfa_stderr: f64,
+    /// The system-level calibration: whether the target is feasible, and the
+    /// false-handover rates on the calibration and the held-out runs with their
+    /// Poisson 95 % intervals.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub system: Option<SystemThreshold>,
 }
 
 /// Where a run's thresholds came from.
@@ -121,8 +130,10 @@ impl<'a> ResultFile<'a> {
                     .map(|d| CalibratedDetector {
                         detector: d.kind,
                         threshold: d.threshold,
+                        per_stream_threshold: d.per_stream_threshold,
                         mtfa_frames: d.mtfa.mean,
                         mtfa_stderr: d.mtfa.stderr,
+                        system: d.system.clone(),
                     })
                     .collect(),
             },

@@ -1,27 +1,51 @@
 //! Plain-text tables of run results.
 
+use stack::calibration::Calibration;
 use stack::experiment::ExperimentResult;
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".to_owned(), |x| format!("{x:.digits$}"))
 }
 
-/// One line per detector: threshold, first alarm, delay, false alarm.
-pub fn detector_table(r: &ExperimentResult) -> String {
+/// One line per detector: threshold, first alarm, delay, false alarm, and the
+/// false-handover rate its threshold gave on held-out in-distribution runs (with
+/// the Poisson 95 % interval), from `calibration`.
+pub fn detector_table(r: &ExperimentResult, calibration: &Calibration) -> String {
     let mut out = format!(
-        "{:<10} {:>9} {:>9} {:>10} {:>8}  {}\n",
-        "detector", "threshold", "alarm_s", "delay_s", "frames", "false alarm"
+        "{:<10} {:>10} {:>9} {:>10} {:>8}  {:<11}  {}\n",
+        "detector",
+        "threshold",
+        "alarm_s",
+        "delay_s",
+        "frames",
+        "false alarm",
+        "held-out false/h (95 % CI)"
     );
-    for d in &r.detectors {
+    for (d, c) in r.detectors.iter().zip(&calibration.detectors) {
+        let (threshold, rate) = match &c.system {
+            Some(s) if !s.feasible => ("infeasible".to_owned(), "never alarms".to_owned()),
+            Some(s) => {
+                let v = &s.validation;
+                (
+                    format!("{:.3}", d.threshold),
+                    format!(
+                        "{:.2} ({:.2}–{:.2}) in {:.1} h",
+                        v.per_hour, v.ci95_per_hour.0, v.ci95_per_hour.1, v.hours
+                    ),
+                )
+            }
+            None => (format!("{:.3}", d.threshold), "-".to_owned()),
+        };
         out.push_str(&format!(
-            "{:<10} {:>9.3} {:>9} {:>10} {:>8}  {}\n",
+            "{:<10} {:>10} {:>9} {:>10} {:>8}  {:<11}  {}\n",
             d.detector,
-            d.threshold,
+            threshold,
             opt(d.alarm_s, 1),
             opt(d.delay_s, 1),
             d.delay_frames
                 .map_or_else(|| "-".to_owned(), |f| f.to_string()),
-            if d.false_alarm { "yes" } else { "no" }
+            if d.false_alarm { "yes" } else { "no" },
+            rate
         ));
     }
     out

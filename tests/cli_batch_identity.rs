@@ -13,7 +13,7 @@ fn batch_file(dir: &std::path::Path, seeds: &str, extra: &str) -> std::path::Pat
         &path,
         format!(
             "[batch]\nscenarios = [\"straight-perturbed\"]\nseeds = {seeds}\n\
-             detectors = [\"mix\", \"single\"]\nmtfa_frames = 300\ncalibration_runs = 1\n{extra}"
+             detectors = [\"mix\", \"single\"]\nmtfa_frames = 300\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\n{extra}"
         ),
     )
     .unwrap();

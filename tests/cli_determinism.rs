@@ -81,7 +81,7 @@ fn a_batch_is_bit_identical_across_runs_and_between_one_and_two_jobs() {
         "[batch]\nscenarios = [\"straight-perturbed\", \"intersection-ood\"]\n\
          seeds = { first = 1, count = 3 }\npredictors = [\"cv\", \"ridge:ridge.json\"]\n\
          detectors = [\"mix\", \"sinmix\", \"robust\", \"zscore\"]\nhandover = [\"mix\", \"robust\"]\n\
-         trials = 200\ncalibration_runs = 1\nmtfa_hours = 0.05\n",
+         trials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n",
     )
     .unwrap();
     let run = |name: &str, jobs: &str| {

@@ -22,7 +22,7 @@ fn batch_file(d: &Path, seeds: u64, predictors: &str) -> PathBuf {
         format!(
             "[batch]\nscenarios = [\"intersection-ood\"]\nseeds = {{ first = 1, count = {seeds} }}\n\
              predictors = [{predictors}]\ndetectors = [\"mix\", \"sinmix\"]\nhandover = [\"mix\"]\n\
-             trials = 200\ncalibration_runs = 1\nmtfa_hours = 0.05\n"
+             trials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n"
         ),
     )
     .unwrap();
@@ -332,7 +332,7 @@ fn a_backend_error_mid_run_fails_that_scenario_and_keeps_the_others() {
             format!(
                 "[batch]\nscenarios = [\"vanishing-target.toml\", \"intersection-ood\"]\n\
                  seeds = {{ first = 1, count = 2 }}\nbackend = \"{backend}\"\ndetectors = [\"mix\"]\n\
-                 handover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\nmtfa_hours = 0.05\n"
+                 handover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n"
             ),
         )
         .unwrap();

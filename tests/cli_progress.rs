@@ -40,6 +40,7 @@ fn run_shows_each_stage_as_a_timed_line_and_nothing_when_quiet() {
         "measuring plausible kinematics on straight-id",
         "collecting the error pools on straight-id and intersection-ood (1 run each)",
         "calibrating 6 detectors for intersection-ood",
+        "calibrating the handover at system level on 0.5 h of straight-id driving",
         "running intersection-ood: the monitored closed loop",
         "running intersection-ood: comparison without handover",
         "running intersection-ood: comparison with the oracle's handover",

@@ -187,7 +187,7 @@ fn batch_records_each_run_on_request() {
         &spec,
         format!(
             "[batch]\nscenarios = [\"{}\"]\nseeds = {{ first = 1, count = 2 }}\n\
-             detectors = [\"mix\"]\nhandover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\nmtfa_hours = 0.05\n",
+             detectors = [\"mix\"]\nhandover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n",
             scenario.display()
         ),
     )

@@ -244,7 +244,7 @@ fn batch_runs_a_replay_once_and_train_learns_from_one() {
     std::fs::write(
         &batch,
         "[batch]\nscenarios = [\"weave.toml\"]\nseeds = [1, 2, 3]\ndetectors = [\"mix\", \"robust\"]\n\
-         trials = 200\ncalibration_runs = 1\n",
+         trials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\n",
     )
     .unwrap();
     let out_dir = d.join("out");

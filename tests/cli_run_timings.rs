@@ -19,6 +19,10 @@ fn run(name: &str, extra: &[&str]) -> Output {
             "200",
             "--calibration-runs",
             "1",
+            "--calibration-hours",
+            "0.5",
+            "--validation-hours",
+            "0.5",
         ])
         .args(extra)
         .output()

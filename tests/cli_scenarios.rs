@@ -105,6 +105,10 @@ fn run_writes_trajectories_and_a_summary_that_agree() {
         "200",
         "--calibration-runs",
         "1",
+        "--calibration-hours",
+        "0.5",
+        "--validation-hours",
+        "0.5",
         "--no-plots",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -145,6 +149,10 @@ fn run_is_reproducible_and_the_seed_can_be_overridden() {
             "200",
             "--calibration-runs",
             "1",
+            "--calibration-hours",
+            "0.5",
+            "--validation-hours",
+            "0.5",
             "--no-plots",
         ];
         if let Some(s) = seed {

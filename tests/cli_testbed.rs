@@ -67,7 +67,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
-    assert_eq!(results["schema_version"], 2);
+    assert_eq!(results["schema_version"], 3);
     assert_eq!(results["settings"]["metric"], "fde");
     assert_eq!(results["metric"], "fde");
     assert_eq!(results["predictor"], "ridge");
@@ -145,7 +145,7 @@ fn batch_file(d: &Path) -> PathBuf {
     std::fs::write(
         &f,
         "[batch]\nscenarios = [\"straight-perturbed\", \"intersection-ood\"]\nseeds = { first = 1, count = 8 }\n\
-         detectors = [\"mix\", \"sinmix\"]\nhandover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\nmtfa_hours = 0.05\n",
+         detectors = [\"mix\", \"sinmix\"]\nhandover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n",
     )
     .unwrap();
     f
@@ -326,7 +326,15 @@ fn bad_batch_files_name_the_file_and_the_field() {
 #[test]
 fn demo_trains_runs_three_situations_and_prints_its_table() {
     let d = dir("demo");
-    let out = ok(&oodwatch(&["demo", "--out", d.to_str().unwrap()]));
+    let out = ok(&oodwatch(&[
+        "demo",
+        "--out",
+        d.to_str().unwrap(),
+        "--calibration-hours",
+        "0.5",
+        "--validation-hours",
+        "0.5",
+    ]));
     for name in [
         "highway-to-intersection",
         "straight-deceptive",

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use serde_json::Value;
+use stack::system_calibration::MeasuredRate;
 
 use super::BatchSpec;
 use super::atomic::write_atomic;
@@ -42,6 +43,8 @@ struct Row {
     alarm_s: Option<f64>,
     delay_s: Option<f64>,
     false_handover: bool,
+    /// When the detectors started listening.
+    listen_from_s: f64,
     /// (collisions, hard brakes) with the monitor, with none, with the oracle; none
     /// for an open-loop run.
     outcomes: Option<[(u64, u64); 3]>,
@@ -94,6 +97,7 @@ fn read(dir: &Path) -> anyhow::Result<Option<Row>> {
         seed: v["seed"].as_u64().unwrap_or_default(),
         onset_s: v["onset_s"].as_f64(),
         duration_s: v["duration_s"].as_f64().unwrap_or_default(),
+        listen_from_s: v["listen_from_s"].as_f64().unwrap_or_default(),
         alarm_s,
         delay_s,
         false_handover,
@@ -172,7 +176,7 @@ pub fn write(
             .push(r);
     }
     let mut md = String::from(
-        "| scenario | predictor | handover | runs | detected | delay median (s) | delay p10–p90 (s) | false handovers / h | collisions monitor / none / oracle | hard brakes monitor / none / oracle |\n\
+        "| scenario | predictor | handover | runs | detected | delay median (s) | delay p10–p90 (s) | false handovers / h of listening (95 % CI) | collisions monitor / none / oracle | hard brakes monitor / none / oracle |\n\
          |---|---|---|---|---|---|---|---|---|---|\n",
     );
     for ((scenario, predictor, handover), rs) in &groups {
@@ -182,12 +186,22 @@ pub fn write(
             .filter_map(|r| r.delay_s)
             .collect();
         delays.sort_by(f64::total_cmp);
+        // Exposure: in-distribution listening time, from the settling time to
+        // the onset (or the end), or to a false handover, which ends listening.
         let id_hours: f64 = rs
             .iter()
-            .map(|r| r.onset_s.unwrap_or(r.duration_s).min(r.duration_s))
+            .map(|r| {
+                let mut end = r.onset_s.unwrap_or(r.duration_s).min(r.duration_s);
+                if r.false_handover
+                    && let Some(a) = r.alarm_s
+                {
+                    end = end.min(a);
+                }
+                (end - r.listen_from_s).max(0.0)
+            })
             .sum::<f64>()
             / 3600.0;
-        let false_count = rs.iter().filter(|r| r.false_handover).count();
+        let false_count = rs.iter().filter(|r| r.false_handover).count() as u64;
         // Collisions (j = 0) or hard brakes (j = 1) of each policy, summed; `n/a`
         // for open-loop runs.
         let column = |j: usize| -> String {
@@ -217,7 +231,11 @@ pub fn write(
                 _ => "–".to_owned(),
             },
             if id_hours > 0.0 {
-                format!("{:.1}", false_count as f64 / id_hours)
+                let r = MeasuredRate::of(false_count, id_hours);
+                format!(
+                    "{:.2} ({:.2}–{:.2}; {false_count} in {:.2} h)",
+                    r.per_hour, r.ci95_per_hour.0, r.ci95_per_hour.1, id_hours
+                )
             } else {
                 "–".to_owned()
             },
@@ -245,6 +263,7 @@ mod tests {
             alarm_s: Some(31.25),
             delay_s: Some(1.25),
             false_handover: false,
+            listen_from_s: 10.0,
             outcomes,
         }
     }

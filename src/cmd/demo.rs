@@ -40,6 +40,13 @@ pub struct DemoArgs {
     /// Traffic backend.
     #[arg(long, value_name = "NAME", default_value_t = BackendKind::Native)]
     backend: BackendKind,
+    /// Hours of in-distribution driving each scenario's handover thresholds are
+    /// calibrated on.
+    #[arg(long, value_name = "H", default_value_t = RunOptions::default().calibration_hours)]
+    calibration_hours: f64,
+    /// Hours of held-out driving the thresholds are checked on.
+    #[arg(long, value_name = "H", default_value_t = RunOptions::default().validation_hours)]
+    validation_hours: f64,
     /// One Rerun recording of the three runs, each scenario under its own entity
     /// path; by default written to demo.rrd in --out (not in a build without the
     /// `rerun` feature).
@@ -88,6 +95,8 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
             kind: PredictorKind::Ridge,
             file: model,
         },
+        calibration_hours: args.calibration_hours,
+        validation_hours: args.validation_hours,
         ..RunOptions::default()
     })?;
     let shared = Shared::open(destination.as_ref(), "oodwatch demo")?;

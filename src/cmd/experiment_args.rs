@@ -66,6 +66,13 @@ pub struct StackArgs {
     /// Window of the Z-score and Chi-square baselines.
     #[arg(long, value_name = "W", default_value_t = DEFAULTS.window)]
     pub window: usize,
+    /// Hours of in-distribution driving the handover thresholds are calibrated on
+    /// (the monitor's first alarm over all its watched agents, as it runs).
+    #[arg(long, value_name = "H", default_value_t = DEFAULTS.calibration_hours)]
+    pub calibration_hours: f64,
+    /// Hours of held-out in-distribution driving the thresholds are checked on.
+    #[arg(long, value_name = "H", default_value_t = DEFAULTS.validation_hours)]
+    pub validation_hours: f64,
 }
 
 impl StackArgs {
@@ -91,6 +98,8 @@ impl StackArgs {
             trials: self.trials,
             calibration_runs: self.calibration_runs,
             window: self.window,
+            calibration_hours: self.calibration_hours,
+            validation_hours: self.validation_hours,
         };
         Ok(RunConfig::new(options)?)
     }

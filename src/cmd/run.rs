@@ -109,7 +109,10 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         kept.frames.len(),
         args.out.display()
     );
-    print!("{}", crate::tables::detector_table(&result));
+    print!(
+        "{}",
+        crate::tables::detector_table(&result, &prepared.calibrated.calibration)
+    );
     print!("{}", crate::tables::outcome_table(&result));
     if args.timings {
         // One monitored loop, open or closed, and the closed loop's two comparisons.

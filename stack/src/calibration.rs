@@ -167,10 +167,16 @@ pub struct Calibrated {
     pub slot: DetectorSlot,
     /// Its kind.
     pub kind: DetectorKind,
-    /// The threshold found.
+    /// The threshold the monitor uses: the system-level one once
+    /// [`system`](Calibrated::system) is set, the per-stream one before.
     pub threshold: f64,
-    /// The MTFA achieved on the pre-change model.
+    /// The threshold calibrated per error stream (on blocks of recorded
+    /// in-distribution errors).
+    pub per_stream_threshold: f64,
+    /// The MTFA of one error stream at the per-stream threshold.
     pub mtfa: Estimate,
+    /// The system-level calibration, when it was made.
+    pub system: Option<crate::handover_rate::SystemThreshold>,
 }
 
 /// The fitted models and the calibrated detectors.
@@ -265,7 +271,9 @@ pub fn calibrate_detectors(
             },
             kind,
             threshold: cal.threshold,
+            per_stream_threshold: cal.threshold,
             mtfa: cal.mtfa,
+            system: None,
         });
     }
     Ok(Calibration {

@@ -167,6 +167,11 @@ pub struct RunOptions {
     pub calibration_runs: u64,
     /// Window of the Z-score and Chi-square baselines.
     pub window: usize,
+    /// Hours of in-distribution driving the handover thresholds are calibrated on,
+    /// at system level (the first alarm over every watched agent).
+    pub calibration_hours: f64,
+    /// Hours of held-out in-distribution driving the thresholds are checked on.
+    pub validation_hours: f64,
 }
 
 impl Default for RunOptions {
@@ -185,9 +190,14 @@ impl Default for RunOptions {
             trials: 1000,
             calibration_runs: 3,
             window: 30,
+            calibration_hours: 100.0,
+            validation_hours: 25.0,
         }
     }
 }
+
+/// The most hours of driving a calibration or validation may ask for (a year).
+pub const MAX_CALIBRATION_HOURS: f64 = 8760.0;
 
 /// A setting that does not validate, named by its key (batch files) and its flag
 /// (the command line).
@@ -268,6 +278,17 @@ impl RunConfig {
         if o.calibration_runs == 0 {
             return Err(ConfigError::new("calibration_runs", "must be at least 1"));
         }
+        for (key, hours) in [
+            ("calibration_hours", o.calibration_hours),
+            ("validation_hours", o.validation_hours),
+        ] {
+            if !(hours.is_finite() && hours > 0.0 && hours <= MAX_CALIBRATION_HOURS) {
+                return Err(ConfigError::new(
+                    key,
+                    format!("must be > 0 and at most {MAX_CALIBRATION_HOURS} h, got {hours}"),
+                ));
+            }
+        }
         if o.window < 2 {
             return Err(ConfigError::new(
                 "window",
@@ -307,6 +328,12 @@ impl RunConfig {
             (Some(frames), _) => frames,
             (None, hours) => hours.unwrap_or(DEFAULT_MTFA_HOURS) * 3600.0 / frame_step_s,
         }
+    }
+
+    /// The target MTFA in hours of driving (a target in frames converts at
+    /// `frame_step_s`).
+    pub fn mtfa_hours(&self, frame_step_s: f64) -> f64 {
+        self.mtfa_frames(frame_step_s) * frame_step_s / 3600.0
     }
 }
 

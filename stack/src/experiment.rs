@@ -114,6 +114,9 @@ pub struct ExperimentResult {
     pub metric: Metric,
     /// OOD onset.
     pub onset_s: Option<f64>,
+    /// When the detectors start listening (the settling time): false handovers
+    /// are counted per hour from here.
+    pub listen_from_s: f64,
     /// Monitor frame step.
     pub frame_step_s: f64,
     /// Frames between a prediction and its score (`L_O`).
@@ -313,6 +316,7 @@ pub fn run_experiment(
         predictor: predictor.kind(),
         metric,
         onset_s,
+        listen_from_s: config.settle_s,
         frame_step_s,
         scoring_lag_frames: predictor.horizon(),
         handover_detector: config.handover,

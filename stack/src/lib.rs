@@ -48,6 +48,7 @@ pub mod closed_loop;
 pub mod config;
 mod control;
 pub mod experiment;
+pub mod handover_rate;
 pub mod monitor;
 pub mod open_loop;
 pub mod prepare;
@@ -57,6 +58,7 @@ pub mod reproduction;
 pub mod samples;
 pub mod sources;
 mod stepping;
+pub mod system_calibration;
 mod world_report;
 
 pub use backends::{BackendFactory, WorldBackends};

@@ -19,6 +19,7 @@ use crate::samples::{record_frames, tracks, windows};
 use crate::sources::{
     References, backend_for, distinct_runs, reference_backend, references, settle_s,
 };
+use crate::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system, with_threshold};
 
 /// Seeds of the calibration runs start here, away from the seeds of test runs.
 pub const CALIBRATION_SEED: u64 = 10_000;
@@ -332,7 +333,7 @@ pub struct Plan {
 
 impl Plan {
     /// The stages [`Plan::prepare`] announces.
-    pub const STAGES: usize = 3;
+    pub const STAGES: usize = 4;
 
     /// The calibration asked for, the backend of `scenario`, the predictor loaded
     /// and the reference scenarios of the error pools.
@@ -420,7 +421,32 @@ impl Plan {
             spec.detectors.len(),
             scenario.name()
         ));
-        let calibrated = calibrate_pools(&pools, &spec)?;
+        let mut calibrated = calibrate_pools(&pools, &spec)?;
+        let hours = o.calibration_hours;
+        stage(format!(
+            "calibrating the handover at system level on {hours} h of {} driving",
+            refs.id.name()
+        ));
+        let target = SystemSpec {
+            per_hour: 1.0 / config.mtfa_hours(scenario.sampling().frame_step_s),
+            hours,
+            validation_hours: o.validation_hours,
+            first_seed: SYSTEM_SEED,
+        };
+        let runs = ReferenceRuns {
+            backends,
+            reference: &refs.id,
+            backend: reference_backend(&refs.id, requested),
+            predictor: predictor.as_ref(),
+            experiment: &experiment,
+        };
+        calibrate_at_system_level(&runs, &spec, &target, &mut calibrated.calibration)
+            .with_context(|| {
+                format!(
+                    "calibrating the handover on {hours} h of `{}` driving",
+                    refs.id.name()
+                )
+            })?;
         Ok(Prepared {
             predictor,
             calibrated,
@@ -429,6 +455,37 @@ impl Plan {
             config: config.clone(),
         })
     }
+}
+
+/// Seed of the first in-distribution run of a system-level calibration.
+pub const SYSTEM_SEED: u64 = 10_000;
+
+/// Replaces the thresholds of `calibration` by system-level ones: the first alarm
+/// over the agents the reference of `runs` watches comes at `target.per_hour` in
+/// its runs ([`crate::system_calibration`]). A replay reference is one recording:
+/// it is run once, whatever the hours asked.
+///
+/// # Errors
+/// A run that fails, or a threshold a detector refuses.
+pub fn calibrate_at_system_level(
+    runs: &ReferenceRuns<'_>,
+    spec: &CalibrationSpec,
+    target: &SystemSpec,
+    calibration: &mut Calibration,
+) -> anyhow::Result<()> {
+    let slots = calibration
+        .detectors
+        .iter()
+        .map(|d| d.slot.clone())
+        .collect();
+    let found = calibrate_system(runs, slots, &spec.options, target)?;
+    let (pre, post) = (calibration.pre.clone(), calibration.post.clone());
+    for (d, s) in calibration.detectors.iter_mut().zip(found) {
+        d.slot = with_threshold(&d.slot, &pre, &post, &spec.options, s.threshold)?;
+        d.threshold = s.threshold;
+        d.system = Some(s);
+    }
+    Ok(())
 }
 
 /// Thresholds are calibrated on blocks of this many prediction horizons of recorded

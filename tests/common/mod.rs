@@ -10,7 +10,7 @@ pub const BIN: &str = env!("CARGO_BIN_EXE_oodwatch");
 
 /// Fast calibration settings of `run` and `batch`: a short calibration is enough to
 /// exercise the pipeline.
-pub const FAST: [&str; 8] = [
+pub const FAST: [&str; 12] = [
     "--mtfa-frames",
     "300",
     "--trials",
@@ -19,6 +19,10 @@ pub const FAST: [&str; 8] = [
     "1",
     "--window",
     "20",
+    "--calibration-hours",
+    "0.5",
+    "--validation-hours",
+    "0.5",
 ];
 
 /// Runs `oodwatch ARGS` to completion.

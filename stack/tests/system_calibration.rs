@@ -1,0 +1,113 @@
+//! System-level calibration on simulated in-distribution driving: the handover's
+//! false-alarm rate over every watched agent meets its target on held-out runs,
+//! where per-stream thresholds exceed it many times over.
+
+use detector::{AlarmRule, DetectorKind, DetectorOptions, McOptions};
+use predict::{ConstantVelocity, Metric, Predictor};
+use sim::BackendKind;
+use stack::WorldBackends;
+use stack::calibration::{CalibrationSpec, Pools, calibrate_detectors, collect_pools};
+use stack::experiment::ExperimentConfig;
+use stack::monitor::{MonitorConfig, Watch};
+use stack::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system, envelopes, rate_at};
+
+fn scenario(name: &str) -> scenarios::Scenario {
+    scenarios::builtin(name).unwrap().load().unwrap()
+}
+
+#[test]
+fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
+    let (id, ood) = (scenario("straight-id"), scenario("straight-deceptive"));
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let pool_config = |s: &scenarios::Scenario| MonitorConfig {
+        watch: Watch::from(s.monitor()),
+        predict_radius_m: 0.0,
+        slots: Vec::new(),
+        handover_slot: None,
+        perturbations: Vec::new(),
+        settle_s: 10.0,
+    };
+    let mut world = sim::NativeBackend::new();
+    let pre = collect_pools(&mut world, &id, 1..4, &cv, &pool_config(&id)).unwrap();
+    let post = collect_pools(&mut world, &ood, 1..4, &cv, &pool_config(&ood)).unwrap();
+    // A target of 4 false handovers per hour: 20 h give some 80 alarms.
+    let per_hour = 4.0;
+    let frames_per_hour = 3600.0 / 0.5;
+    let spec = CalibrationSpec {
+        detectors: vec![DetectorKind::Mix, DetectorKind::ChiSquare],
+        metric: Metric::Ade,
+        mtfa_frames: frames_per_hour / per_hour,
+        mc: McOptions {
+            trials: 300,
+            seed: 1,
+            max_len: 100_000,
+        },
+        options: DetectorOptions::default(),
+        max_k: 3,
+        block_frames: Some(30),
+    };
+    let calibration = calibrate_detectors(
+        &Pools::streams(&pre.pre, Metric::Ade),
+        &post.values(Metric::Ade).1,
+        &spec,
+    )
+    .unwrap();
+    let experiment = ExperimentConfig::standard(
+        DetectorKind::Mix,
+        2.5,
+        predict::KinematicLimits {
+            speed_mps: 40.0,
+            accel_mps2: 10.0,
+            jerk_mps3: 30.0,
+        },
+        10.0,
+    );
+    let runs = ReferenceRuns {
+        backends: &WorldBackends,
+        reference: &id,
+        backend: BackendKind::Native,
+        predictor: &cv as &dyn Predictor,
+        experiment: &experiment,
+    };
+    let target = SystemSpec {
+        per_hour,
+        hours: 20.0,
+        validation_hours: 20.0,
+        first_seed: 500,
+    };
+    let slots: Vec<_> = calibration
+        .detectors
+        .iter()
+        .map(|d| d.slot.clone())
+        .collect();
+    let found = calibrate_system(&runs, slots.clone(), &spec.options, &target).unwrap();
+    let mix = &found[0];
+    assert_eq!(mix.detector, DetectorKind::Mix);
+    assert!(mix.feasible);
+    // On the calibration runs the rate is at most the target, and held-out runs
+    // bear it out: the target lies in their 95 % interval.
+    assert!(mix.calibration.per_hour <= per_hour, "{mix:?}");
+    let (lo, hi) = mix.validation.ci95_per_hour;
+    assert!(lo <= per_hour && per_hour <= hi, "{mix:?}");
+    assert!(mix.validation.alarms >= 30, "{mix:?}");
+    // The per-stream threshold, on the same held-out runs, false-alarms far more
+    // often than its per-stream promise.
+    let config = MonitorConfig {
+        watch: Watch::from(id.monitor()),
+        predict_radius_m: experiment.predict_radius_m,
+        slots,
+        handover_slot: None,
+        perturbations: Vec::new(),
+        settle_s: 10.0,
+    };
+    let held_out = envelopes(&runs, &config, 1_000_500..1_000_600).unwrap();
+    let column: Vec<_> = held_out.iter().map(|r| r[0].clone()).collect();
+    let per_stream = calibration.detectors[0].per_stream_threshold;
+    let naive = rate_at(&column, AlarmRule::AtLeast, per_stream);
+    assert!(
+        naive.per_hour > 2.0 * per_hour,
+        "per-stream threshold {per_stream}: {naive:?}; system {}",
+        mix.threshold
+    );
+    assert!(mix.threshold > per_stream);
+}
