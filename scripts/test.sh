@@ -7,6 +7,9 @@ cd "$(dirname "$0")/.."
 echo "== Python environment of the sumo and highway-env backends (.venv)"
 scripts/setup-python.sh
 export OODWATCH_VENV="$PWD/.venv"
+# No cache of system-level calibrations: every test computes its own (the test
+# of the cache names its own folder).
+export OODWATCH_CACHE_DIR=""
 
 echo "== import circles between source files"
 python3 scripts/module_cycles.py

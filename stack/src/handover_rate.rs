@@ -2,11 +2,11 @@
 //! detector ([`crate::system_calibration`] finds them).
 
 use detector::DetectorKind;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// A false-alarm rate measured on runs: alarms over listening hours.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MeasuredRate {
     /// Runs that raised an alarm.
     pub alarms: u64,
@@ -55,7 +55,7 @@ pub fn poisson_ci95(k: u64, hours: f64) -> (f64, f64) {
 }
 
 /// One detector's system-level threshold.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SystemThreshold {
     /// The detector.
     pub detector: DetectorKind,

@@ -58,6 +58,7 @@ pub mod reproduction;
 pub mod samples;
 pub mod sources;
 mod stepping;
+pub mod system_cache;
 pub mod system_calibration;
 mod world_report;
 

@@ -4,7 +4,7 @@
 //! experiment that runs with them.
 
 use anyhow::{Context, bail};
-use detector::{DetectorKind, DetectorOptions, McOptions};
+use detector::{Detector, DetectorKind, DetectorOptions, McOptions};
 use predict::{ConstantVelocity, Dataset, KinematicLimits, Metric, Predictor, SavedModel};
 use scenarios::Scenario;
 use sim::{BackendKind, Frame, TrafficBackend};
@@ -19,6 +19,7 @@ use crate::samples::{record_frames, tracks, windows};
 use crate::sources::{
     References, backend_for, distinct_runs, reference_backend, references, settle_s,
 };
+use crate::system_cache::{self, SystemCache};
 use crate::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system, with_threshold};
 
 /// Seeds of the calibration runs start here, away from the seeds of test runs.
@@ -440,7 +441,10 @@ impl Plan {
             predictor: predictor.as_ref(),
             experiment: &experiment,
         };
-        calibrate_at_system_level(&runs, &spec, &target, &mut calibrated.calibration)
+        let cache = SystemCache::from_env();
+        let predictor_id = predictor_identity(&o.predictor);
+        let cache = cache.as_ref().map(|c| (c, predictor_id.as_str()));
+        calibrate_at_system_level(&runs, &spec, &target, &mut calibrated.calibration, cache)
             .with_context(|| {
                 format!(
                     "calibrating the handover on {hours} h of `{}` driving",
@@ -463,7 +467,9 @@ pub const SYSTEM_SEED: u64 = 10_000;
 /// Replaces the thresholds of `calibration` by system-level ones: the first alarm
 /// over the agents the reference of `runs` watches comes at `target.per_hour` in
 /// its runs ([`crate::system_calibration`]). A replay reference is one recording:
-/// it is run once, whatever the hours asked.
+/// it is run once, whatever the hours asked. With `cache` (a folder, and what
+/// identifies the predictor) a calibration made before with the same settings is
+/// read back instead ([`crate::system_cache`]).
 ///
 /// # Errors
 /// A run that fails, or a threshold a detector refuses.
@@ -472,13 +478,40 @@ pub fn calibrate_at_system_level(
     spec: &CalibrationSpec,
     target: &SystemSpec,
     calibration: &mut Calibration,
+    cache: Option<(&SystemCache, &str)>,
 ) -> anyhow::Result<()> {
-    let slots = calibration
+    let slots: Vec<_> = calibration
         .detectors
         .iter()
         .map(|d| d.slot.clone())
         .collect();
-    let found = calibrate_system(runs, slots, &spec.options, target)?;
+    let key = cache.map(|(_, predictor)| {
+        system_cache::key(&[
+            &format!("{:?}", runs.reference.clone().with_seed(0)),
+            runs.backend.name(),
+            predictor,
+            &format!("{slots:?}"),
+            &format!("{:?}", runs.experiment),
+            &format!("{:?}", spec.options),
+            &format!("{target:?}"),
+        ])
+    });
+    let kinds: Vec<_> = slots.iter().map(|s| s.detector.kind()).collect();
+    let cached = cache
+        .zip(key.as_deref())
+        .and_then(|((c, _), k)| c.get(k))
+        .filter(|found| found.iter().map(|f| f.detector).eq(kinds.iter().copied()));
+    let found = match cached {
+        Some(found) => found,
+        None => {
+            let found = calibrate_system(runs, slots, &spec.options, target)?;
+            if let (Some((c, _)), Some(k)) = (cache, key.as_deref()) {
+                // A cache that cannot be written costs time, not results.
+                let _ = c.put(k, &found);
+            }
+            found
+        }
+    };
     let (pre, post) = (calibration.pre.clone(), calibration.post.clone());
     for (d, s) in calibration.detectors.iter_mut().zip(found) {
         d.slot = with_threshold(&d.slot, &pre, &post, &spec.options, s.threshold)?;
@@ -486,6 +519,15 @@ pub fn calibrate_at_system_level(
         d.system = Some(s);
     }
     Ok(())
+}
+
+/// What identifies a predictor in a cache key: its kind, and its model file's
+/// bytes.
+fn predictor_identity(spec: &PredictorSpec) -> String {
+    match spec.model() {
+        None => spec.kind().to_string(),
+        Some(file) => format!("{}:{}", spec.kind(), system_cache::file_hash(file)),
+    }
 }
 
 /// Thresholds are calibrated on blocks of this many prediction horizons of recorded

@@ -25,10 +25,12 @@ pub const FAST: [&str; 12] = [
     "0.5",
 ];
 
-/// Runs `oodwatch ARGS` to completion.
+/// Runs `oodwatch ARGS` to completion, without the cache of system-level
+/// calibrations.
 pub fn oodwatch(args: &[&str]) -> Output {
     Command::new(BIN)
         .args(args)
+        .env("OODWATCH_CACHE_DIR", "")
         .output()
         .expect("the binary runs")
 }
