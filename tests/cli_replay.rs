@@ -260,6 +260,12 @@ fn batch_runs_a_replay_once_and_train_learns_from_one() {
     let md = std::fs::read_to_string(out_dir.join("summary.md")).unwrap();
     let row = md.lines().find(|l| l.starts_with("| weave ")).unwrap();
     assert!(row.ends_with("| n/a | n/a |"), "{row}");
+    // A recording has no handover policies to pair.
+    assert_eq!(
+        md.lines().filter(|l| l.starts_with("| weave ")).count(),
+        1,
+        "{md}"
+    );
     let csv = std::fs::read_to_string(out_dir.join("summary.csv")).unwrap();
     assert!(csv.lines().nth(1).unwrap().ends_with(",,,,,"), "{csv}");
 

@@ -198,6 +198,17 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
             .count(),
         17
     );
+    // The paired table: one row per closed-loop group, its counts those of the runs.
+    let md = std::fs::read_to_string(reference.join("summary.md")).unwrap();
+    let (_, paired) = md.split_once("Paired outcomes").expect("a paired table");
+    let rows: Vec<&str> = paired
+        .lines()
+        .filter(|l| l.starts_with("| straight-perturbed") || l.starts_with("| intersection-ood"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{md}");
+    for r in rows {
+        assert!(r.contains("| 8 |") && r.contains(", p = "), "{r}");
+    }
 
     // Killed after a few runs, one job.
     let killed = d.join("killed");

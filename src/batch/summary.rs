@@ -105,6 +105,54 @@ fn read(dir: &Path) -> anyhow::Result<Option<Row>> {
     }))
 }
 
+/// Seed of the bootstrap intervals of the paired table.
+const BOOTSTRAP_SEED: u64 = 20_241_215;
+
+/// The paired-outcomes table of the closed-loop groups: runs with a collision per
+/// policy, and the monitor's and the oracle's handover against none, run by run.
+fn paired_table(groups: &BTreeMap<(String, String, String), Vec<&Row>>) -> String {
+    let mut md = String::from(
+        "\nPaired outcomes (the same seeds under each policy): runs with a collision, and each \
+         handover against none — the change in the share of runs with a collision, its \
+         bootstrap 95 % interval, the exact McNemar p-value and the discordant runs (only \
+         this policy / only none); a difference resting on no discordant run tests nothing.\n\n\
+         | scenario | predictor | handover | runs | runs with a collision monitor / none / oracle | monitor − none | oracle − none | share of the oracle's benefit recovered |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    let diff = |d: &stack::paired::PairedDifference| {
+        let p = if d.p_value < 1e-3 {
+            format!("{:.1e}", d.p_value)
+        } else {
+            format!("{:.3}", d.p_value)
+        };
+        format!(
+            "{:+.3} ({:+.3} to {:+.3}), p = {p} ({} / {})",
+            d.difference, d.ci95.0, d.ci95.1, d.only_a, d.only_b
+        )
+    };
+    for ((scenario, predictor, handover), rs) in groups {
+        let runs: Vec<stack::paired::Paired> = rs
+            .iter()
+            .filter_map(|r| r.outcomes)
+            .map(|o| [o[0].0 > 0, o[1].0 > 0, o[2].0 > 0])
+            .collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let p = stack::paired::paired_outcomes(&runs, BOOTSTRAP_SEED);
+        let [m, n, o] = p.with_collision;
+        md.push_str(&format!(
+            "| {scenario} | {predictor} | {handover} | {} | {m} / {n} / {o} | {} | {} | {} |\n",
+            p.runs,
+            diff(&p.monitor_vs_none),
+            diff(&p.oracle_vs_none),
+            p.share_of_oracle_benefit
+                .map_or_else(|| "–".to_owned(), |s| format!("{:.0} %", 100.0 * s)),
+        ));
+    }
+    md
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |x| format!("{x}"))
 }
@@ -243,6 +291,7 @@ pub fn write(
             column(1),
         ));
     }
+    md.push_str(&paired_table(&groups));
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;
     Ok(vec![csv_path, md_path])

@@ -51,6 +51,7 @@ pub mod experiment;
 pub mod handover_rate;
 pub mod monitor;
 pub mod open_loop;
+pub mod paired;
 pub mod prepare;
 pub mod realism;
 pub mod record;

@@ -167,12 +167,8 @@ pub fn pool_monitor(
     metric: Metric,
 ) -> MonitorConfig {
     MonitorConfig {
-        watch: Watch::from(scenario.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
         perturbations: perturbation_plans(scenario, experiment, metric),
-        settle_s: settle_s(scenario),
+        ..MonitorConfig::scoring(Watch::from(scenario.monitor()), settle_s(scenario))
     }
 }
 

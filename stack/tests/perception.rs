@@ -38,14 +38,7 @@ fn mean_ade(perception: Perception) -> f64 {
         .unwrap()
         .with_perception(perception);
     let cv = ConstantVelocity::new(6, 6).unwrap();
-    let config = MonitorConfig {
-        watch: Watch::All,
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 0.0,
-    };
+    let config = MonitorConfig::scoring(Watch::All, 0.0);
     let mut monitor = Monitor::new(&cv, config).perceiving(&scenario);
     let (mut sum, mut n) = (0.0, 0);
     for f in frames() {
@@ -93,14 +86,7 @@ fn dropouts_restart_histories() {
             ..noisy(ScoreAgainst::Observed)
         });
     let cv = ConstantVelocity::new(6, 6).unwrap();
-    let config = MonitorConfig {
-        watch: Watch::All,
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 0.0,
-    };
+    let config = MonitorConfig::scoring(Watch::All, 0.0);
     let mut monitor = Monitor::new(&cv, config).perceiving(&scenario);
     let scored: usize = frames()
         .iter()

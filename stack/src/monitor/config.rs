@@ -66,3 +66,18 @@ pub struct MonitorConfig {
     /// placed at time 0 needs a while to settle into its own rhythm.
     pub settle_s: f64,
 }
+
+impl MonitorConfig {
+    /// A monitor that scores the agents of `watch` from `settle_s` on, and does
+    /// nothing else: no detectors, no perturbations, no predictions for a planner.
+    pub fn scoring(watch: Watch, settle_s: f64) -> Self {
+        Self {
+            watch,
+            predict_radius_m: 0.0,
+            slots: Vec::new(),
+            handover_slot: None,
+            perturbations: Vec::new(),
+            settle_s,
+        }
+    }
+}

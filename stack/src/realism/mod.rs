@@ -120,14 +120,7 @@ pub fn profile(
         out.kinematics
             .add(&observed, s.sampling().frame_step_s, from_s);
         for (p, errors) in predictors.iter().zip(&mut out.errors) {
-            let config = MonitorConfig {
-                watch: Watch::All,
-                predict_radius_m: 0.0,
-                slots: Vec::new(),
-                handover_slot: None,
-                perturbations: Vec::new(),
-                settle_s: from_s,
-            };
+            let config = MonitorConfig::scoring(Watch::All, from_s);
             let mut monitor = Monitor::new(p.predictor, config).perceiving(s);
             for f in &frames {
                 let step = monitor

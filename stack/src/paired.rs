@@ -1,0 +1,144 @@
+//! Paired outcomes of the handover policies: the same seeds run with the
+//! monitor's handover, with none and with the oracle's, so policies are compared
+//! run by run. Exact McNemar tests on the discordant runs, bootstrap intervals of
+//! the difference in the share of runs with a collision, and the share of the
+//! oracle's benefit the monitor recovers.
+
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::Serialize;
+use statrs::distribution::{Binomial, DiscreteCDF};
+
+/// Bootstrap resamples of an interval.
+pub const BOOTSTRAP_RESAMPLES: usize = 2000;
+
+/// Whether each policy's run of one seed had a collision: monitor, none, oracle.
+pub type Paired = [bool; 3];
+
+/// Policy `a` against policy `b` on the same seeds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PairedDifference {
+    /// Runs where only `a` had a collision.
+    pub only_a: u64,
+    /// Runs where only `b` had a collision.
+    pub only_b: u64,
+    /// Share of runs with a collision under `a` minus under `b`.
+    pub difference: f64,
+    /// Exact two-sided McNemar p-value (1 with no discordant run).
+    pub p_value: f64,
+    /// Bootstrap 95 % interval of the difference (percentile, over runs).
+    pub ci95: (f64, f64),
+}
+
+/// The paired outcomes of a group of runs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairedOutcomes {
+    /// Runs.
+    pub runs: u64,
+    /// Runs with a collision: monitor, none, oracle.
+    pub with_collision: [u64; 3],
+    /// The monitor's handover against none.
+    pub monitor_vs_none: PairedDifference,
+    /// The oracle's handover against none.
+    pub oracle_vs_none: PairedDifference,
+    /// Share of the oracle's reduction of runs with a collision that the monitor
+    /// recovers, when the oracle reduces them.
+    pub share_of_oracle_benefit: Option<f64>,
+}
+
+/// Exact two-sided McNemar p-value for `b` and `c` discordant pairs:
+/// `min(1, 2 P[X ≤ min(b, c)])`, `X ~ Binomial(b + c, ½)`.
+pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
+    let n = b + c;
+    if n == 0 {
+        return 1.0;
+    }
+    Binomial::new(0.5, n).map_or(f64::NAN, |d| (2.0 * d.cdf(b.min(c))).min(1.0))
+}
+
+/// The paired outcomes of `runs`, with bootstrap intervals drawn from `seed`.
+pub fn paired_outcomes(runs: &[Paired], seed: u64) -> PairedOutcomes {
+    let count = |i: usize| runs.iter().filter(|r| r[i]).count() as u64;
+    let with_collision = [count(0), count(1), count(2)];
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let monitor_vs_none = difference(runs, 0, 1, &mut rng);
+    let oracle_vs_none = difference(runs, 2, 1, &mut rng);
+    let benefit = with_collision[1] as f64 - with_collision[2] as f64;
+    PairedOutcomes {
+        runs: runs.len() as u64,
+        with_collision,
+        monitor_vs_none,
+        oracle_vs_none,
+        share_of_oracle_benefit: (benefit > 0.0)
+            .then(|| (with_collision[1] as f64 - with_collision[0] as f64) / benefit),
+    }
+}
+
+fn difference(runs: &[Paired], a: usize, b: usize, rng: &mut Pcg64) -> PairedDifference {
+    let only = |x: usize, y: usize| runs.iter().filter(|r| r[x] && !r[y]).count() as u64;
+    let (only_a, only_b) = (only(a, b), only(b, a));
+    let n = runs.len();
+    let diff_of = |sample: &mut dyn Iterator<Item = &Paired>| {
+        let (mut d, mut k) = (0.0, 0.0);
+        for r in sample {
+            d += f64::from(u8::from(r[a])) - f64::from(u8::from(r[b]));
+            k += 1.0;
+        }
+        if k > 0.0 { d / k } else { 0.0 }
+    };
+    let difference = diff_of(&mut runs.iter());
+    let ci95 = if n == 0 {
+        (f64::NAN, f64::NAN)
+    } else {
+        let mut draws: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+            .map(|_| diff_of(&mut (0..n).map(|_| &runs[rng.random_range(0..n)])))
+            .collect();
+        draws.sort_by(f64::total_cmp);
+        let at = |q: f64| draws[((q * (draws.len() - 1) as f64).round()) as usize];
+        (at(0.025), at(0.975))
+    };
+    PairedDifference {
+        only_a,
+        only_b,
+        difference,
+        p_value: mcnemar_exact(only_a, only_b),
+        ci95,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mcnemar_matches_the_binomial_tail() {
+        assert_eq!(mcnemar_exact(0, 0), 1.0);
+        // 0 against 6: 2 · 2⁻⁶.
+        assert!((mcnemar_exact(0, 6) - 2.0 / 64.0).abs() < 1e-12);
+        // 2 against 8: 2 · P[X ≤ 2], X ~ B(10, ½) = 2 · 56 / 1024.
+        assert!((mcnemar_exact(2, 8) - 112.0 / 1024.0).abs() < 1e-12);
+        assert_eq!(mcnemar_exact(5, 5), 1.0);
+    }
+
+    #[test]
+    fn paired_outcomes_count_discordant_runs_and_the_recovered_share() {
+        // 10 runs: none collides in 6, the oracle in 2, the monitor in 4.
+        let mut runs = vec![[false; 3]; 10];
+        for (i, r) in runs.iter_mut().enumerate() {
+            r[1] = i < 6;
+            r[2] = i < 2;
+            r[0] = i < 4;
+        }
+        let p = paired_outcomes(&runs, 1);
+        assert_eq!(p.with_collision, [4, 6, 2]);
+        assert_eq!((p.monitor_vs_none.only_a, p.monitor_vs_none.only_b), (0, 2));
+        assert!((p.monitor_vs_none.difference + 0.2).abs() < 1e-12);
+        assert_eq!(p.share_of_oracle_benefit, Some(0.5));
+        let (lo, hi) = p.oracle_vs_none.ci95;
+        assert!(lo <= -0.4 && (-0.4..=0.0).contains(&hi), "{lo} {hi}");
+        // 0 against 0 tests nothing: p = 1, and no share without a benefit.
+        let none = paired_outcomes(&[[false; 3]; 5], 1);
+        assert_eq!(none.monitor_vs_none.p_value, 1.0);
+        assert_eq!(none.share_of_oracle_benefit, None);
+    }
+}
