@@ -19,6 +19,9 @@
 //! A detector whose statistic is bounded (Chi-square's cannot exceed `w (k − 1)`)
 //! may need a threshold above its bound; it is then reported as infeasible: it
 //! cannot raise an alarm at all, at the target or at any other rate.
+//!
+//! A recording is one run, whatever the hours asked: calibrated on a replay, the
+//! "held-out" rate is that of the same recording, and says so only by its hours.
 
 use std::ops::Range;
 
@@ -259,8 +262,18 @@ pub fn calibrate_system(
         spec.validation_hours,
         spec.first_seed + VALIDATION_SEED_OFFSET,
     );
+    let fit_runs = fit_seeds.end - fit_seeds.start;
     let fit = envelopes(runs, &config, fit_seeds)?;
     let check = envelopes(runs, &config, check_seeds)?;
+    // Without a single scored prediction there is nothing to set a threshold on
+    // (a threshold of zero would alarm at the first score of a real run).
+    if fit.iter().flatten().all(|e| e.records.is_empty()) {
+        anyhow::bail!(
+            "no prediction of `{}` reached the detectors in {fit_runs} run(s): nothing to \
+             calibrate the handover on (does its [monitor] watch anybody after the settling time?)",
+            reference.name()
+        );
+    }
     let column = |runs: &[Vec<Envelope>], slot: usize| -> Vec<Envelope> {
         runs.iter().map(|r| r[slot].clone()).collect()
     };

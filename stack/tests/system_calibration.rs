@@ -111,3 +111,57 @@ fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
     );
     assert!(mix.threshold > per_stream);
 }
+
+#[test]
+fn a_reference_that_scores_nobody_is_refused_rather_than_given_a_zero_threshold() {
+    // Nobody is ever within a metre of the ego.
+    let text = scenarios::builtin("straight-id")
+        .unwrap()
+        .toml
+        .replace("radius_m = 60.0", "radius_m = 1.0");
+    let lonely = scenarios::Scenario::from_toml_str(&text, "lonely.toml").unwrap();
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let f = detector::Gmm::single(detector::Gaussian::new(1.0, 0.5).unwrap());
+    let g = detector::Gmm::single(detector::Gaussian::new(2.0, 0.5).unwrap());
+    let slot = stack::monitor::DetectorSlot {
+        metric: Metric::Ade,
+        detector: detector::AnyDetector::build(
+            DetectorKind::Mix,
+            &f,
+            &g,
+            &DetectorOptions::default(),
+            5.0,
+        )
+        .unwrap(),
+    };
+    let experiment = ExperimentConfig::standard(
+        DetectorKind::Mix,
+        2.5,
+        predict::KinematicLimits {
+            speed_mps: 40.0,
+            accel_mps2: 10.0,
+            jerk_mps3: 30.0,
+        },
+        10.0,
+    );
+    let runs = ReferenceRuns {
+        backends: &WorldBackends,
+        reference: &lonely,
+        backend: BackendKind::Native,
+        predictor: &cv as &dyn Predictor,
+        experiment: &experiment,
+    };
+    let target = SystemSpec {
+        per_hour: 1.0,
+        hours: 0.1,
+        validation_hours: 0.1,
+        first_seed: 1,
+    };
+    let err = calibrate_system(&runs, vec![slot], &DetectorOptions::default(), &target)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("nothing to calibrate the handover on"),
+        "{err}"
+    );
+}
