@@ -27,7 +27,7 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "N")]
     trials: Option<usize>,
     /// A reduced run (one backend, two predictors, fewer trials, seeds and MTFA
-    /// points) that finishes in about a minute.
+    /// points) that finishes in seconds.
     #[arg(long)]
     quick: bool,
     /// The MTFA (in samples) at which Fig. 9 compares the detectors.

@@ -15,6 +15,20 @@ fn scenario(name: &str) -> scenarios::Scenario {
     scenarios::builtin(name).unwrap().load().unwrap()
 }
 
+/// The loop of every pipeline run, with generous perturbation limits.
+fn experiment() -> ExperimentConfig {
+    ExperimentConfig::standard(
+        DetectorKind::Mix,
+        2.5,
+        predict::KinematicLimits {
+            speed_mps: 40.0,
+            accel_mps2: 10.0,
+            jerk_mps3: 30.0,
+        },
+        10.0,
+    )
+}
+
 #[test]
 fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
     let (id, ood) = (scenario("straight-id"), scenario("straight-deceptive"));
@@ -52,16 +66,7 @@ fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
         &spec,
     )
     .unwrap();
-    let experiment = ExperimentConfig::standard(
-        DetectorKind::Mix,
-        2.5,
-        predict::KinematicLimits {
-            speed_mps: 40.0,
-            accel_mps2: 10.0,
-            jerk_mps3: 30.0,
-        },
-        10.0,
-    );
+    let experiment = experiment();
     let runs = ReferenceRuns {
         backends: &WorldBackends,
         reference: &id,
@@ -134,16 +139,7 @@ fn a_reference_that_scores_nobody_is_refused_rather_than_given_a_zero_threshold(
         )
         .unwrap(),
     };
-    let experiment = ExperimentConfig::standard(
-        DetectorKind::Mix,
-        2.5,
-        predict::KinematicLimits {
-            speed_mps: 40.0,
-            accel_mps2: 10.0,
-            jerk_mps3: 30.0,
-        },
-        10.0,
-    );
+    let experiment = experiment();
     let runs = ReferenceRuns {
         backends: &WorldBackends,
         reference: &lonely,
