@@ -213,8 +213,8 @@ impl World {
 
     /// Advances the random acceleration of vehicle `i` and adds it to `a`. The
     /// ego and scripted vehicles drive without it; a driver braking harder than
-    /// comfortably, or crawling, ignores it (it never pushes a vehicle over a stop
-    /// line or into its leader).
+    /// comfortably, or crawling, ignores it, so that it does not push a vehicle
+    /// that is stopping or queuing on towards a stop line or its leader.
     fn add_noise(&mut self, i: usize, a: f64, rho: f64, innovation: f64) -> f64 {
         let v = &self.vehicles[i];
         if v.id == EGO_ID || v.scripted {
