@@ -16,14 +16,7 @@ fn pipeline(backend: BackendKind, scenario: &str) {
     let s = ood.sampling();
     let cv = ConstantVelocity::new(s.history_frames, s.future_frames).unwrap();
     let pools_of = |sc: &scenarios::Scenario| {
-        let config = MonitorConfig {
-            watch: Watch::from(sc.monitor()),
-            predict_radius_m: 0.0,
-            slots: Vec::new(),
-            handover_slot: None,
-            perturbations: Vec::new(),
-            settle_s: 10.0,
-        };
+        let config = MonitorConfig::scoring(Watch::from(sc.monitor()), 10.0);
         let mut world = bridge::backend(backend).unwrap();
         collect_pools(world.as_mut(), sc, [1], &cv, &config).unwrap()
     };

@@ -162,14 +162,7 @@ fn mixture_row(side: &str, scenario: &str, errors: usize, m: &Gmm) -> String {
 
 /// The monitor set-up that collects the errors `oodwatch run` calibrates on.
 fn pool_config(sc: &scenarios::Scenario) -> MonitorConfig {
-    MonitorConfig {
-        watch: Watch::from(sc.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 10.0,
-    }
+    MonitorConfig::scoring(Watch::from(sc.monitor()), 10.0)
 }
 
 /// Fits `side` of the errors of the constant-velocity predictor on `name`

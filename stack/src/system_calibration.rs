@@ -248,12 +248,12 @@ pub fn calibrate_system(
 ) -> anyhow::Result<Vec<SystemThreshold>> {
     let reference = runs.reference;
     let config = MonitorConfig {
-        watch: Watch::from(reference.monitor()),
         predict_radius_m: runs.experiment.predict_radius_m,
         slots,
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: crate::sources::settle_s(reference),
+        ..MonitorConfig::scoring(
+            Watch::from(reference.monitor()),
+            crate::sources::settle_s(reference),
+        )
     };
     let fit_seeds = spec.seeds(reference, config.settle_s, spec.hours, spec.first_seed);
     let check_seeds = spec.seeds(

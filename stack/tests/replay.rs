@@ -255,17 +255,7 @@ fn one_missing_frame_is_filled_and_a_longer_gap_splits_the_track() {
     // truth runs into the gap) to frame 12 (the first with a full history after it)
     // is scored, and scoring starts again once a history and a future are seen.
     let cv = ConstantVelocity::new(2, 2).unwrap();
-    let mut monitor = Monitor::new(
-        &cv,
-        MonitorConfig {
-            watch: Watch::Agent(2),
-            predict_radius_m: 0.0,
-            slots: Vec::new(),
-            handover_slot: None,
-            perturbations: Vec::new(),
-            settle_s: 0.0,
-        },
-    );
+    let mut monitor = Monitor::new(&cv, MonitorConfig::scoring(Watch::Agent(2), 0.0));
     let mut made = Vec::new();
     for f in &frames {
         made.extend(
@@ -473,14 +463,7 @@ fn a_native_run_replayed_from_its_csv_gives_the_same_error_streams() {
     let cv = ConstantVelocity::new(6, 6).unwrap();
     let config = experiment_config();
     // Detectors calibrated once, used by both runs.
-    let pool_config = MonitorConfig {
-        watch: Watch::from(native.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 10.0,
-    };
+    let pool_config = MonitorConfig::scoring(Watch::from(native.monitor()), 10.0);
     let pools = collect_pools(&mut NativeBackend::new(), &native, [3], &cv, &pool_config).unwrap();
     let spec = CalibrationSpec {
         detectors: vec![
@@ -586,12 +569,8 @@ fn a_history_perturbation_of_a_recorded_vehicle_is_executed_by_the_monitor() {
     );
     let cv = ConstantVelocity::new(4, 4).unwrap();
     let config = MonitorConfig {
-        watch: Watch::from(s.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
         perturbations: stack::experiment::perturbation_plans(&s, &experiment_config(), Metric::Ade),
-        settle_s: 0.0,
+        ..MonitorConfig::scoring(Watch::from(s.monitor()), 0.0)
     };
     let mut monitor = Monitor::new(&cv, config);
     let mut perturbed_at = Vec::new();

@@ -33,14 +33,8 @@ fn experiment() -> ExperimentConfig {
 fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
     let (id, ood) = (scenario("straight-id"), scenario("straight-deceptive"));
     let cv = ConstantVelocity::new(6, 6).unwrap();
-    let pool_config = |s: &scenarios::Scenario| MonitorConfig {
-        watch: Watch::from(s.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 10.0,
-    };
+    let pool_config =
+        |s: &scenarios::Scenario| MonitorConfig::scoring(Watch::from(s.monitor()), 10.0);
     let mut world = sim::NativeBackend::new();
     let pre = collect_pools(&mut world, &id, 1..4, &cv, &pool_config(&id)).unwrap();
     let post = collect_pools(&mut world, &ood, 1..4, &cv, &pool_config(&ood)).unwrap();
@@ -98,12 +92,9 @@ fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
     // The per-stream threshold, on the same held-out runs, false-alarms far more
     // often than its per-stream promise.
     let config = MonitorConfig {
-        watch: Watch::from(id.monitor()),
         predict_radius_m: experiment.predict_radius_m,
         slots,
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 10.0,
+        ..MonitorConfig::scoring(Watch::from(id.monitor()), 10.0)
     };
     let held_out = envelopes(&runs, &config, 1_000_500..1_000_600).unwrap();
     let column: Vec<_> = held_out.iter().map(|r| r[0].clone()).collect();

@@ -132,13 +132,8 @@ fn a_cusum_handover_prevents_harm_the_automated_driver_would_cause() {
     let s = ood.sampling();
     let cv = ConstantVelocity::new(s.history_frames, s.future_frames).unwrap();
     let config = experiment_config();
-    let pool_config = |sc: &scenarios::Scenario| MonitorConfig {
-        watch: Watch::from(sc.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: config.settle_s,
+    let pool_config = |sc: &scenarios::Scenario| {
+        MonitorConfig::scoring(Watch::from(sc.monitor()), config.settle_s)
     };
     let mut world = NativeBackend::new();
     let pre = collect_pools(&mut world, &id, 100..102, &cv, &pool_config(&id)).unwrap();
@@ -253,14 +248,7 @@ fn post_change_pools_end_with_the_deviations_that_cause_them() {
     // of 0.5 s its errors are scored until 47 s. Later scores are ordinary driving.
     let sc = scenario("straight-deceptive");
     let cv = ConstantVelocity::new(6, 6).unwrap();
-    let config = MonitorConfig {
-        watch: Watch::from(sc.monitor()),
-        predict_radius_m: 0.0,
-        slots: Vec::new(),
-        handover_slot: None,
-        perturbations: Vec::new(),
-        settle_s: 10.0,
-    };
+    let config = MonitorConfig::scoring(Watch::from(sc.monitor()), 10.0);
     let pools = collect_pools(&mut NativeBackend::new(), &sc, [1], &cv, &config).unwrap();
     let post: usize = pools.post.iter().map(Vec::len).sum();
     let pre: usize = pools.pre.iter().map(Vec::len).sum();
