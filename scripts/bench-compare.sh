@@ -23,6 +23,7 @@ scenario="intersection-ood"
 step() { echo "bench-compare: $*" >&2; }
 
 scripts/setup-python.sh >&2
+scripts/setup-python-package.sh >&2
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-input \
     -r python/bench-requirements.txt
 cargo build --quiet --release --bin oodwatch

@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 from river import drift
 
+import oodwatch
+
 # PageHinkley grid: delta in pre-change standard deviations, and the forgetting
 # factor alpha (River's default 1 - 1e-4, and none). Mode "up": errors grow at an OOD.
 PH_DELTAS_SD = (0.0, 0.1, 0.25, 0.5, 1.0)
@@ -188,6 +190,21 @@ def ns_per_python_cusum(xs, a, b, c, h):
     return best * 1e9 / len(xs)
 
 
+def ns_per_run(make, xs):
+    """oodwatch's Python package: one `Detector.run` over the whole array."""
+    best = math.inf
+    for _ in range(PASSES):
+        d = make()
+        started = time.perf_counter()
+        d.run(xs)
+        best = min(best, time.perf_counter() - started)
+    return best * 1e9 / len(xs)
+
+
+def mixture(parts):
+    return oodwatch.Mixture([tuple(float(v) for v in c.split(",")) for c in parts.split(";")])
+
+
 def backend_speeds(path):
     """{(scenario, backend): (vehicles per frame, vehicle-steps/s)}"""
     out = {}
@@ -239,6 +256,18 @@ def main():
     a, b, c, h = single_llr[first]
     their_ns["plain-Python CUSUM loop"] = ns_per_python_cusum(speed, a, b, c, h)
 
+    # oodwatch's Python package on the same stream, as a NumPy array, against River's
+    # per-sample updates (the same PageHinkley time as above).
+    f = mixture(models["pre"][4])
+    g = mixture(next(r[5] for r in rows if r[0] == "post" and r[1] == first))
+    speed_array = np.asarray(speed)
+    python_ns = {
+        kind: ns_per_run(
+            lambda kind=kind: oodwatch.Detector(kind, pre=f, post=g, threshold=1e300), speed_array
+        )
+        for kind in ("single", "mix")
+    }
+
     pre = read_streams(out / "pre.f64", pre_len)
     change_streams = {c: read_streams(out / f"change-{c}.f64", change_len[c]) for c in changes}
     print(
@@ -286,6 +315,15 @@ def main():
                 f"{fmt_rate(1e9 / ons)} | {ratio:.0f}× | {'≥ 200×' if want else '–'} | "
                 f"{('yes' if ratio >= 200 else 'no') if want else '–'} |"
             )
+    ph = their_ns["River PageHinkley"]
+    for kind, want in (("single", 500), ("mix", 50)):
+        ns = python_ns[kind]
+        ratio = ph / ns
+        table.append(
+            f"| detector updates/s, from Python | oodwatch.Detector('{kind}').run(array) vs River "
+            f"PageHinkley.update | {fmt_rate(1e9 / ns)} | {fmt_rate(1e9 / ph)} | {ratio:.0f}× | "
+            f"≥ {want}× | {'yes' if ratio >= want else 'no'} |"
+        )
     for change in changes:
         for kind in ("mix", "single"):
             o = ours[(change, kind)]

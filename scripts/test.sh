@@ -59,3 +59,11 @@ rm -rf "$lean_out"
 cargo test -p oodwatch --no-default-features --test cli_features
 echo "== cargo test"
 cargo test --workspace
+echo "== Python package (python/oodwatch): build, lints, pytest"
+scripts/setup-python-package.sh
+cargo fmt --manifest-path python/oodwatch/Cargo.toml -- --check
+PYO3_PYTHON="$OODWATCH_VENV/bin/python" \
+    cargo clippy --manifest-path python/oodwatch/Cargo.toml --all-targets -- -D warnings
+# The comparisons with the command line run the binary `cargo test` just built.
+OODWATCH_BIN="$PWD/$target_dir/debug/oodwatch" \
+    "$OODWATCH_VENV/bin/python" -m pytest -q -rs python/oodwatch/tests
