@@ -40,6 +40,9 @@ pub enum Command {
     Moments(cmd::moments::MomentsArgs),
     /// Fit a Gaussian mixture to a file of numbers, choosing K by BIC.
     Fit(cmd::fit::FitArgs),
+    /// A detector on your own error stream, online: reads a file or stdin line by
+    /// line as it arrives, prints one line per alarm and restarts the detector.
+    Watch(cmd::watch::WatchArgs),
     /// List, show and validate scenarios.
     Scenarios(cmd::scenarios::ScenariosArgs),
     /// One closed-loop run of a scenario: predictions, detectors, handover, outcomes.
@@ -58,6 +61,9 @@ pub enum Command {
     Realism(cmd::realism::RealismArgs),
     /// Train a learned predictor (ridge or GRU) on in-distribution traffic.
     Train(cmd::train::TrainArgs),
+    /// Write a learned model (ridge or GRU) as an ONNX file, for `--predictor
+    /// onnx:FILE` and for any other ONNX runtime.
+    Export(cmd::export::ExportArgs),
     /// The paper's tables and figures on our backends and predictors, with each of its
     /// claims checked against our numbers (report.md, report.json, figures).
     Reproduce(cmd::reproduce::ReproduceArgs),
@@ -189,6 +195,9 @@ mod tests {
             "--predictor",
             "lstm",
         ]);
-        assert!(text.contains("[possible values: cv, ridge, gru]"), "{text}");
+        assert!(
+            text.contains("unknown predictor 'lstm': expected cv, ridge, gru or onnx:FILE"),
+            "{text}"
+        );
     }
 }

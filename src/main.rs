@@ -21,6 +21,7 @@ mod recording;
 mod reproduce;
 mod result_file;
 mod run_output;
+mod stream;
 mod tables;
 mod tee;
 

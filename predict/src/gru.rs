@@ -51,20 +51,20 @@ impl Default for GruOptions {
 /// A trained GRU predictor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Gru {
-    history_len: usize,
-    horizon: usize,
-    hidden: usize,
-    input_scale: f64,
-    output_scale: f64,
+    pub(crate) history_len: usize,
+    pub(crate) horizon: usize,
+    pub(crate) hidden: usize,
+    pub(crate) input_scale: f64,
+    pub(crate) output_scale: f64,
     /// `3H × 2`, gates r, z, n.
-    w_ih: Vec<f64>,
+    pub(crate) w_ih: Vec<f64>,
     /// `3H × H`.
-    w_hh: Vec<f64>,
-    b_ih: Vec<f64>,
-    b_hh: Vec<f64>,
+    pub(crate) w_hh: Vec<f64>,
+    pub(crate) b_ih: Vec<f64>,
+    pub(crate) b_hh: Vec<f64>,
     /// `2 L_O × H`.
-    head_w: Vec<f64>,
-    head_b: Vec<f64>,
+    pub(crate) head_w: Vec<f64>,
+    pub(crate) head_b: Vec<f64>,
 }
 
 /// Loss after training.

@@ -17,22 +17,27 @@ pub enum PredictorKind {
     Ridge,
     /// A gated recurrent unit network (a model file).
     Gru,
+    /// Any model in an ONNX file (input `[batch, L_I, 2]`, output `[batch, L_O, 2]`,
+    /// relative to the last observed position).
+    Onnx,
 }
 
 impl PredictorKind {
     /// Every kind.
-    pub const ALL: [Self; 3] = [Self::Cv, Self::Ridge, Self::Gru];
+    pub const ALL: [Self; 4] = [Self::Cv, Self::Ridge, Self::Gru, Self::Onnx];
 
-    /// The stable name: `cv`, `ridge` or `gru`.
+    /// The stable name: `cv`, `ridge`, `gru` or `onnx`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Cv => "cv",
             Self::Ridge => "ridge",
             Self::Gru => "gru",
+            Self::Onnx => "onnx",
         }
     }
 
-    /// Whether predictors of this kind are trained (and loaded from model files).
+    /// Whether predictors of this kind are loaded from model files (trained by
+    /// oodwatch, or ONNX): everything but constant velocity.
     pub fn is_learned(self) -> bool {
         self != Self::Cv
     }
@@ -46,7 +51,7 @@ impl fmt::Display for PredictorKind {
 
 /// A predictor name that is none of [`PredictorKind::ALL`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown predictor '{0}': expected cv, ridge or gru")]
+#[error("unknown predictor '{0}': expected cv, ridge, gru or onnx")]
 pub struct UnknownPredictor(pub String);
 
 impl FromStr for PredictorKind {

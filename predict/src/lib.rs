@@ -2,9 +2,10 @@
 //! adversarial perturbations of their inputs.
 //!
 //! **For:** turning the `L_I` observed positions of an agent into `L_O` predicted
-//! ones (constant velocity, ridge regression, a GRU trained with candle), scoring a
-//! prediction against the truth (ADE, FDE, RMSE), training and saving the learned
-//! models, and perturbing one observed frame to hurt a prediction as much as
+//! ones (constant velocity, ridge regression, a GRU trained with candle, any ONNX
+//! model run by tract, a frame's agents in one batch), scoring a prediction against
+//! the truth (ADE, FDE, RMSE), training and saving the learned models (and exporting
+//! them to ONNX), and perturbing one observed frame to hurt a prediction as much as
 //! physically plausible.
 //!
 //! **Not for:** traffic or time. A predictor sees positions sampled at a fixed frame
@@ -39,6 +40,7 @@ mod gru;
 mod kind;
 mod metrics;
 mod model_file;
+mod onnx;
 mod perturb;
 mod point;
 mod predictor;
@@ -51,6 +53,7 @@ pub use gru::{Gru, GruOptions, GruTraining};
 pub use kind::{PredictorKind, UnknownPredictor};
 pub use metrics::{Errors, Metric, UnknownMetric};
 pub use model_file::{MODEL_FORMAT, MODEL_VERSION, SavedModel};
+pub use onnx::{OPSET as ONNX_OPSET, OnnxPredictor, export as export_onnx};
 pub use perturb::{
     KinematicLimits, Objective, PerturbOptions, Perturbation, Search, error_increase, kinematics,
     perturb,

@@ -49,7 +49,7 @@ impl Point {
 }
 
 /// Below this travel over the history the heading is taken as the world's x axis.
-const MIN_TRAVEL_M: f64 = 0.5;
+pub(crate) const MIN_TRAVEL_M: f64 = 0.5;
 
 /// The frame centred on an agent's last observed position, x along its direction of
 /// travel over the history. Learned predictors see the world in this frame, so that a

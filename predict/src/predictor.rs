@@ -42,6 +42,23 @@ pub trait Predictor: Send + Sync {
         self.predict_into(history, out)
     }
 
+    /// Predicts every history of `histories` into the matching element of `out`
+    /// (which has as many), as [`predict_into`](Predictor::predict_into) one by
+    /// one would. Predictors that run faster on a batch (ONNX models) override it.
+    ///
+    /// # Errors
+    /// As [`predict_into`](Predictor::predict_into), for the first history that fails.
+    fn predict_batch_into(
+        &self,
+        histories: &[&[Point]],
+        out: &mut [Vec<Point>],
+    ) -> Result<(), PredictError> {
+        for (h, o) in histories.iter().zip(out.iter_mut()) {
+            self.predict_into(h, o)?;
+        }
+        Ok(())
+    }
+
     /// The prediction as a new vector.
     ///
     /// # Errors

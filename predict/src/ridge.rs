@@ -15,11 +15,11 @@ use crate::{Dataset, LocalFrame, Point, PredictError, Predictor};
 /// A fitted ridge-regression predictor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ridge {
-    history_len: usize,
-    horizon: usize,
-    lambda: f64,
+    pub(crate) history_len: usize,
+    pub(crate) horizon: usize,
+    pub(crate) lambda: f64,
     /// `(features + 1) × (2 L_O)`, row-major.
-    weights: Vec<f64>,
+    pub(crate) weights: Vec<f64>,
 }
 
 impl Ridge {

@@ -6,9 +6,11 @@ use std::sync::LazyLock;
 
 use clap::Args;
 use detector::DetectorKind;
-use predict::{Metric, PredictorKind};
+use predict::Metric;
+
+use super::predictor_arg::PredictorArg;
 use sim::BackendKind;
-use stack::{PredictorSpec, RunConfig, RunOptions};
+use stack::{RunConfig, RunOptions};
 
 /// The defaults of a run, from the stack (stated there once).
 static DEFAULTS: LazyLock<RunOptions> = LazyLock::new(RunOptions::default);
@@ -31,10 +33,12 @@ pub struct StackArgs {
     /// has no onset).
     #[arg(long, value_name = "SCENARIO")]
     pub ood_scenario: Option<String>,
-    /// Predictor: cv (constant velocity), or a learned ridge or gru model (with
-    /// --model).
-    #[arg(long, value_name = "NAME", default_value_t = DEFAULTS.predictor.kind())]
-    pub predictor: PredictorKind,
+    /// Predictor: cv (constant velocity); ridge or gru with --model FILE (from
+    /// `oodwatch train`), or ridge:FILE, gru:FILE; onnx:FILE for any ONNX model
+    /// (input [batch, L_I, 2], output [batch, L_O, 2], relative to the last
+    /// observed position).
+    #[arg(long, value_name = "NAME[:FILE]", default_value_t = PredictorArg::Kind(DEFAULTS.predictor.kind()))]
+    pub predictor: PredictorArg,
     /// Model file of a learned predictor (from `oodwatch train`).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
@@ -85,7 +89,7 @@ impl StackArgs {
             backend: self.backend,
             id_scenario: self.id_scenario.clone(),
             ood_scenario: self.ood_scenario.clone(),
-            predictor: PredictorSpec::from_parts(self.predictor, self.model.clone())?,
+            predictor: self.predictor.spec(self.model.clone())?,
             detectors: self
                 .detectors
                 .clone()

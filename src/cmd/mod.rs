@@ -9,15 +9,18 @@ pub mod detector_args;
 pub mod doctor;
 pub mod evaluate;
 pub mod experiment_args;
+pub mod export;
 pub mod fit;
 pub mod moments;
 pub mod perturb;
+pub mod predictor_arg;
 pub mod realism;
 pub mod reproduce;
 pub mod run;
 pub mod scenarios;
 pub mod train;
 pub mod viewer_args;
+pub mod watch;
 
 use crate::cli::Command;
 
@@ -32,11 +35,13 @@ pub fn execute(command: Command) -> anyhow::Result<()> {
         Command::Scenarios(args) => scenarios::execute(args),
         Command::Run(args) => run::execute(args),
         Command::Train(args) => train::execute(args),
+        Command::Export(args) => export::execute(args),
         Command::Batch(args) => batch::execute(args),
         Command::Demo(args) => demo::execute(args),
         Command::Perturb(args) => perturb::execute(args),
         Command::Realism(args) => realism::execute(args),
         Command::Reproduce(args) => reproduce::execute(args),
+        Command::Watch(args) => watch::execute(args),
         Command::Doctor(args) => doctor::execute(args),
         Command::Completions(args) => {
             completions::execute(args, <crate::cli::Cli as clap::CommandFactory>::command())

@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::Args;
 use predict::{Metric, PerturbOptions, PredictorKind, Search, error_increase};
+
+use super::predictor_arg::PredictorArg;
 use sim::BackendKind;
-use stack::PredictorSpec;
 use stack::prepare::{limits_of, predictor, training_data};
 use stack::sources::{ID_REFERENCE, backend_for, reference_backend};
 
@@ -16,9 +17,11 @@ use crate::backends::AllBackends;
 /// Arguments of `perturb`.
 #[derive(Debug, Args)]
 pub struct PerturbArgs {
-    /// Predictor: cv, or a learned ridge or gru model (with --model).
-    #[arg(long, value_name = "NAME", default_value_t = PredictorKind::Cv)]
-    predictor: PredictorKind,
+    /// Predictor: cv; ridge or gru with --model FILE, or ridge:FILE, gru:FILE;
+    /// onnx:FILE for any ONNX model (black-box search or numerical gradients work
+    /// on every predictor).
+    #[arg(long, value_name = "NAME[:FILE]", default_value_t = PredictorArg::Kind(PredictorKind::Cv))]
+    predictor: PredictorArg,
     /// Model file of a learned predictor.
     #[arg(long, value_name = "FILE")]
     model: Option<PathBuf>,
@@ -52,7 +55,7 @@ pub fn execute(args: PerturbArgs) -> anyhow::Result<()> {
         bail!("--bound-m must be >= 0 and --samples at least 1");
     }
     let scenario = scenarios::resolve(&args.scenario)?;
-    let spec = PredictorSpec::from_parts(args.predictor, args.model.clone())?;
+    let spec = args.predictor.spec(args.model.clone())?;
     let predictor = predictor(&spec, &scenario)?;
     let backend = backend_for(&scenario, args.backend)?;
     let all = training_data(&AllBackends, backend, &scenario, args.seed, 1)?;

@@ -7,6 +7,8 @@ use std::time::Instant;
 use anyhow::bail;
 use clap::Args;
 use predict::PredictorKind;
+
+use super::predictor_arg::PredictorArg;
 use sim::BackendKind;
 
 use crate::reproduce::{self, DelaySettings, Settings, StackSettings};
@@ -19,10 +21,10 @@ pub struct ReproduceArgs {
     /// than native and adds about 16 minutes.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     backends: Option<Vec<BackendKind>>,
-    /// Predictors, comma-separated: cv, ridge, gru (default: all three; with
-    /// --quick, cv and ridge).
+    /// Predictors, comma-separated: cv, ridge, gru (trained here), onnx:FILE (an
+    /// ONNX model of yours; default: cv, ridge and gru; with --quick, cv and ridge).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
-    predictors: Option<Vec<PredictorKind>>,
+    predictors: Option<Vec<PredictorArg>>,
     /// Monte Carlo trials per model-based estimate (default 10000; with --quick, 2000).
     #[arg(long, value_name = "N")]
     trials: Option<usize>,
@@ -60,13 +62,14 @@ impl ReproduceArgs {
                 vec![BackendKind::Native, BackendKind::Sumo]
             }
         });
-        let predictors = self.predictors.clone().unwrap_or_else(|| {
-            if q {
-                vec![PredictorKind::Cv, PredictorKind::Ridge]
-            } else {
-                PredictorKind::ALL.to_vec()
-            }
-        });
+        let (predictors, onnx) = match &self.predictors {
+            Some(list) => predictor_list(list)?,
+            None if q => (vec![PredictorKind::Cv, PredictorKind::Ridge], None),
+            None => (
+                vec![PredictorKind::Cv, PredictorKind::Ridge, PredictorKind::Gru],
+                None,
+            ),
+        };
         if backends.is_empty() || predictors.is_empty() {
             bail!("--backends and --predictors need at least one name each");
         }
@@ -85,6 +88,7 @@ impl ReproduceArgs {
         Ok(Settings {
             backends,
             predictors,
+            onnx,
             id: self.id_scenario.clone(),
             ood: self.ood.clone(),
             quick: q,
@@ -138,4 +142,36 @@ pub fn execute(args: ReproduceArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The kinds of `--predictors` and the file of its `onnx:FILE` entry.
+fn predictor_list(list: &[PredictorArg]) -> anyhow::Result<(Vec<PredictorKind>, Option<PathBuf>)> {
+    let mut kinds = Vec::new();
+    let mut onnx = None;
+    for p in list {
+        let kind = match p {
+            PredictorArg::Kind(PredictorKind::Onnx) => {
+                bail!("--predictors: onnx needs its file, onnx:FILE")
+            }
+            PredictorArg::Kind(kind) => *kind,
+            PredictorArg::Spec(spec) => match spec.model() {
+                Some(file) if spec.kind() == PredictorKind::Onnx => {
+                    if onnx.replace(file.to_path_buf()).is_some() {
+                        bail!("--predictors names more than one onnx:FILE; give one per run");
+                    }
+                    PredictorKind::Onnx
+                }
+                _ => bail!(
+                    "--predictors: the reproduction trains {} itself; give `{}` without a file",
+                    spec.kind(),
+                    spec.kind()
+                ),
+            },
+        };
+        if kinds.contains(&kind) {
+            bail!("--predictors names {kind} twice");
+        }
+        kinds.push(kind);
+    }
+    Ok((kinds, onnx))
 }

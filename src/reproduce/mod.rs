@@ -52,6 +52,8 @@ pub struct Settings {
     pub backends: Vec<BackendKind>,
     /// Predictors.
     pub predictors: Vec<PredictorKind>,
+    /// The model file of the `onnx` predictor, when it is one of them.
+    pub onnx: Option<PathBuf>,
     /// The scenario of the pre-change pool and of the learned predictors' training.
     pub id: String,
     /// The scenario of the post-change pool and of the closed-loop runs.
@@ -247,7 +249,15 @@ fn one_stack(
     models_dir: &Path,
     bar: &ProgressBar,
 ) -> anyhow::Result<StackReport> {
-    let trained = reproduction::train(backend, kind, id, recordings, &settings.stack, models_dir)?;
+    let trained = reproduction::train(
+        backend,
+        kind,
+        settings.onnx.as_deref(),
+        id,
+        recordings,
+        &settings.stack,
+        models_dir,
+    )?;
     let predictor = trained.predictor.as_ref();
     let experiment = reproduction::experiment(&recordings.table6, id)?;
     let table6 = reproduction::table6(

@@ -1,7 +1,8 @@
 //! Cost of one monitor frame with 100 monitored agents: constant-velocity
 //! predictions, the three error metrics, and the six detectors (one per metric
 //! slot, two slots per metric), with exact perception and through the tracker of
-//! the built-in `straight-id`.
+//! the built-in `straight-id`; then the same with a ridge model, natively and
+//! exported to ONNX (all agents of a frame in one batch through tract).
 //!
 //! `cargo bench -p stack --bench monitor`
 
@@ -11,7 +12,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use detector::{AnyDetector, DetectorKind, DetectorOptions, Gaussian, Gmm};
-use predict::{ConstantVelocity, Metric};
+use predict::{
+    ConstantVelocity, Dataset, Metric, OnnxPredictor, Point, Predictor, Ridge, Sample, SavedModel,
+    export_onnx,
+};
 use sim::{AgentState, Frame, LaneId};
 use stack::monitor::{DetectorSlot, Monitor, MonitorConfig, Watch};
 
@@ -112,5 +116,65 @@ fn monitor_frame(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, monitor_frame);
+/// A ridge model fitted on the windows of `stream`.
+fn ridge_of(stream: &[Frame]) -> Ridge {
+    let mut samples = Vec::new();
+    for id in 1..=100u32 {
+        let track: Vec<Point> = stream
+            .iter()
+            .filter_map(|f| f.agent(id).map(|a| Point::new(a.x_m, a.y_m)))
+            .collect();
+        for w in track.windows(12).step_by(3) {
+            samples.push(Sample {
+                history: w[..6].to_vec(),
+                future: w[6..].to_vec(),
+            });
+        }
+    }
+    Ridge::fit(&Dataset::new(samples, 6, 6).unwrap(), 1e-2).unwrap()
+}
+
+fn monitor_frame_learned(c: &mut Criterion) {
+    let f = Gmm::single(Gaussian::new(0.05, 0.03).unwrap());
+    let g = f.shifted(0.5).unwrap();
+    let slots = vec![DetectorSlot {
+        metric: Metric::Ade,
+        detector: AnyDetector::build(DetectorKind::Mix, &f, &g, &DetectorOptions::default(), 1e9)
+            .unwrap(),
+    }];
+    let config = MonitorConfig {
+        watch: Watch::Neighbours { radius_m: 1e9 },
+        predict_radius_m: 0.0,
+        slots,
+        handover_slot: Some(0),
+        perturbations: Vec::new(),
+        settle_s: 0.0,
+    };
+    let stream = frames(100, 400);
+    let ridge = ridge_of(&stream);
+    let path = std::env::temp_dir().join(format!("oodwatch-bench-{}.onnx", std::process::id()));
+    export_onnx(&SavedModel::Ridge(ridge.clone()), &path).unwrap();
+    let onnx = OnnxPredictor::load(&path, 6, 6).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let predictors: [(&str, &dyn Predictor); 2] = [
+        ("monitor_frame_100_agents_ridge_native", &ridge),
+        ("monitor_frame_100_agents_ridge_onnx", &onnx),
+    ];
+    for (name, predictor) in predictors {
+        let mut monitor = Monitor::new(predictor, config.clone());
+        for fr in &stream[..20] {
+            monitor.observe(fr).unwrap();
+        }
+        let mut i = 20;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let fr = &stream[i];
+                i = if i + 1 == stream.len() { 20 } else { i + 1 };
+                black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
+            })
+        });
+    }
+}
+
+criterion_group!(benches, monitor_frame, monitor_frame_learned);
 criterion_main!(benches);

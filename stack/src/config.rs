@@ -17,15 +17,17 @@ use sim::BackendKind;
 /// Which predictor a run watches: constant velocity, or a learned model of the
 /// named kind loaded from a model file (`oodwatch train` writes them).
 ///
-/// Spelt `cv`, `ridge:FILE` or `gru:FILE` in batch files and result files.
+/// Spelt `cv`, `ridge:FILE`, `gru:FILE` or `onnx:FILE` in batch files and result
+/// files.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
 pub enum PredictorSpec {
     /// The constant-velocity predictor at the scenario's `L_I` and `L_O`.
     #[default]
     ConstantVelocity,
-    /// A learned model file holding a model of `kind`.
+    /// A model file holding a model of `kind`: an oodwatch model file for ridge and
+    /// gru, an ONNX file for onnx.
     Model {
-        /// The kind of model the file must hold (ridge or gru).
+        /// The kind of model the file must hold (ridge, gru or onnx).
         kind: PredictorKind,
         /// The model file.
         file: PathBuf,
@@ -62,10 +64,16 @@ impl PredictorSpec {
             )),
             (kind, None) => Err(ConfigError::new(
                 "predictor",
-                format!(
-                    "the {kind} predictor needs --model FILE ({kind}:FILE in a batch file; \
-                     make one with `oodwatch train --predictor {kind}`)"
-                ),
+                if kind == PredictorKind::Onnx {
+                    "the onnx predictor needs its file: --predictor onnx:FILE (onnx:FILE in a \
+                     batch file)"
+                        .to_owned()
+                } else {
+                    format!(
+                        "the {kind} predictor needs --model FILE ({kind}:FILE in a batch file; \
+                         make one with `oodwatch train --predictor {kind}`)"
+                    )
+                },
             )),
             (kind, Some(file)) => Ok(Self::Model { kind, file }),
         }
@@ -104,7 +112,10 @@ impl FromStr for PredictorSpec {
         let kind = kind.parse::<PredictorKind>().map_err(|_| {
             ConfigError::new(
                 "predictor",
-                format!("unknown predictor '{s}': expected cv, ridge:MODEL or gru:MODEL"),
+                format!(
+                    "unknown predictor '{s}': expected cv, ridge:MODEL, gru:MODEL or \
+                     onnx:FILE"
+                ),
             )
         })?;
         if model.as_ref().is_some_and(|m| m.as_os_str().is_empty()) {

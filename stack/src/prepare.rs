@@ -5,7 +5,10 @@
 
 use anyhow::{Context, bail};
 use detector::{Detector, DetectorKind, DetectorOptions, McOptions};
-use predict::{ConstantVelocity, Dataset, KinematicLimits, Metric, Predictor, SavedModel};
+use predict::{
+    ConstantVelocity, Dataset, KinematicLimits, Metric, OnnxPredictor, Predictor, PredictorKind,
+    SavedModel,
+};
 use scenarios::Scenario;
 use sim::{BackendKind, Frame, TrafficBackend};
 
@@ -26,7 +29,8 @@ use crate::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system, wit
 pub const CALIBRATION_SEED: u64 = 10_000;
 
 /// The predictor of `spec` for `scenario`: constant velocity at the scenario's
-/// `L_I`/`L_O`, or a learned model loaded from its model file.
+/// `L_I`/`L_O`, a learned model loaded from its model file, or an ONNX model
+/// planned for the scenario's `L_I`/`L_O`.
 ///
 /// # Errors
 /// The model file cannot be read, holds another kind of model, or predicts at
@@ -37,6 +41,14 @@ pub fn predictor(spec: &PredictorSpec, scenario: &Scenario) -> anyhow::Result<Bo
         PredictorSpec::ConstantVelocity => {
             Box::new(ConstantVelocity::new(s.history_frames, s.future_frames)?)
         }
+        PredictorSpec::Model {
+            kind: PredictorKind::Onnx,
+            file,
+        } => Box::new(OnnxPredictor::load(
+            file,
+            s.history_frames,
+            s.future_frames,
+        )?),
         PredictorSpec::Model { kind, file } => {
             let (saved, _) = SavedModel::load(file)?;
             let p = saved.into_predictor();

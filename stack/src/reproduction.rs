@@ -8,8 +8,8 @@ use std::path::Path;
 use anyhow::Context;
 use detector::DetectorKind;
 use predict::{
-    ConstantVelocity, Dataset, Errors, Gru, GruOptions, KinematicLimits, Metric, PerturbOptions,
-    Predictor, PredictorKind, Ridge, SavedModel, Search, error_increase,
+    ConstantVelocity, Dataset, Errors, Gru, GruOptions, KinematicLimits, Metric, OnnxPredictor,
+    PerturbOptions, Predictor, PredictorKind, Ridge, SavedModel, Search, error_increase,
 };
 use scenarios::Scenario;
 use serde::Serialize;
@@ -155,11 +155,13 @@ pub struct Trained {
     pub validation_ade_m: Option<(f64, f64)>,
 }
 
-/// Builds the predictor `kind` for `backend`: constant velocity, or a ridge/GRU model
-/// trained on the recorded ID traffic and saved to `models_dir`.
+/// Builds the predictor `kind` for `backend`: constant velocity, a ridge/GRU model
+/// trained on the recorded ID traffic and saved to `models_dir`, or the ONNX model
+/// in `onnx_file` (validated on the same held-out windows as the trained ones).
 pub fn train(
     backend: BackendKind,
     kind: PredictorKind,
+    onnx_file: Option<&Path>,
     id: &Scenario,
     recordings: &Recordings,
     settings: &StackSettings,
@@ -179,6 +181,28 @@ pub fn train(
             return Ok(Trained {
                 predictor: Box::new(cv),
                 validation_ade_m: None,
+            });
+        }
+        PredictorKind::Onnx => {
+            let file = onnx_file.context("the onnx predictor needs its file (onnx:FILE)")?;
+            let predictor: Box<dyn Predictor> = Box::new(OnnxPredictor::load(
+                file,
+                s.history_frames,
+                s.future_frames,
+            )?);
+            let validation_ade_m = match recordings.train.is_some() {
+                true => {
+                    let (_, validation) = split()?;
+                    Some((
+                        validation.mean_errors(predictor.as_ref())?.ade_m,
+                        validation.mean_errors(&cv)?.ade_m,
+                    ))
+                }
+                false => None,
+            };
+            return Ok(Trained {
+                predictor,
+                validation_ade_m,
             });
         }
         PredictorKind::Ridge => {

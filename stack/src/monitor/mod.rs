@@ -63,6 +63,8 @@ pub struct Monitor<'p> {
     tracker: Option<Tracker>,
     /// Whether predictions are scored against the true positions.
     score_truth: bool,
+    /// Indices of the tracks predicted on the current frame, in prediction order.
+    predicted: Vec<usize>,
 }
 
 impl<'p> Monitor<'p> {
@@ -79,6 +81,7 @@ impl<'p> Monitor<'p> {
             truth: Vec::new(),
             tracker: None,
             score_truth: false,
+            predicted: Vec::new(),
         }
     }
 
@@ -135,13 +138,21 @@ impl<'p> Monitor<'p> {
         let truth = self.score_truth.then_some(frame);
         self.tracks
             .update(observed, truth, k, &self.config, capacity, &mut self.pool);
-        for track in self.tracks.iter_mut() {
+        self.predicted.clear();
+        for (i, track) in self.tracks.iter_mut().enumerate() {
             let (truth, pool, step) = (&mut self.truth, &mut self.pool, &mut self.step);
             if let Some(errors) = scoring::score_due(track, window.1, truth, pool, step) {
                 self.alarms.feed(track, errors, &self.config, step);
             }
             let plans = &self.config.perturbations;
-            prediction::predict(self.predictor, window, track, plans, pool, step)?;
+            if prediction::prepare(self.predictor, window.0, track, plans, pool, step)? {
+                self.predicted.push(i);
+            }
+        }
+        prediction::predict_prepared(self.predictor, &mut self.step)?;
+        let frame = self.step.frame;
+        for (&i, p) in self.predicted.iter().zip(&self.step.predictions) {
+            prediction::schedule(self.tracks.nth_mut(i), p, frame, window.1, &mut self.pool);
         }
         Ok(&self.step)
     }

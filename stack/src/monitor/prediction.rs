@@ -1,6 +1,7 @@
 //! Prediction: every track with a full history is predicted, from a history
-//! perturbed adversarially while a plan for its agent is active, and the
-//! prediction is scheduled for scoring `L_O` frames later.
+//! perturbed adversarially while a plan for its agent is active, all of a frame's
+//! tracks in one batch, and each prediction is scheduled for scoring `L_O` frames
+//! later.
 
 use predict::{Objective, Point, PredictError, Predictor, perturb};
 use sim::frame::AgentId;
@@ -11,22 +12,23 @@ use super::pool::Pool;
 use super::track::Track;
 use scenarios::time::{past, reached};
 
-/// Predicts `track` on `step`'s frame if it holds `history_len` positions: the
-/// prediction is scheduled on the track (for scoring `horizon` frames later) and
-/// added to `step`. Buffers come from `pool`.
+/// Prepares the prediction of `track` on `step`'s frame if it holds `history_len`
+/// positions: its history (perturbed while a plan for its agent is active) is
+/// added to `step` with an empty prediction, for [`predict_prepared`]. Returns
+/// whether it was. Buffers come from `pool`.
 ///
 /// # Errors
-/// Whatever the predictor returns.
-pub(super) fn predict(
+/// Whatever the predictor returns during a perturbation search.
+pub(super) fn prepare(
     predictor: &dyn Predictor,
-    (history_len, horizon): (usize, usize),
-    track: &mut Track,
+    history_len: usize,
+    track: &Track,
     plans: &[PerturbationPlan],
     pool: &mut Pool,
     step: &mut MonitorStep,
-) -> Result<(), PredictError> {
+) -> Result<bool, PredictError> {
     if track.len() < history_len {
-        return Ok(());
+        return Ok(false);
     }
     let mut history = pool.take();
     history.clear();
@@ -36,18 +38,54 @@ pub(super) fn predict(
         None => None,
     };
     let mut predicted = pool.take();
-    predictor.predict_into(&history, &mut predicted)?;
-    let mut pending = pool.take();
-    pending.clear();
-    pending.extend_from_slice(&predicted);
-    track.schedule(step.frame, pending, horizon);
+    predicted.clear();
     step.predictions.push(AgentPrediction {
         agent: track.agent,
         history,
         perturbed_frame,
         predicted,
     });
-    Ok(())
+    Ok(true)
+}
+
+/// Predicts every prepared history of `step` in one call of the predictor (one
+/// batch for the predictors that run batches).
+///
+/// # Errors
+/// Whatever the predictor returns.
+pub(super) fn predict_prepared(
+    predictor: &dyn Predictor,
+    step: &mut MonitorStep,
+) -> Result<(), PredictError> {
+    let mut outs: Vec<Vec<Point>> = step
+        .predictions
+        .iter_mut()
+        .map(|p| std::mem::take(&mut p.predicted))
+        .collect();
+    let histories: Vec<&[Point]> = step
+        .predictions
+        .iter()
+        .map(|p| p.history.as_slice())
+        .collect();
+    let result = predictor.predict_batch_into(&histories, &mut outs);
+    for (p, o) in step.predictions.iter_mut().zip(outs) {
+        p.predicted = o;
+    }
+    result
+}
+
+/// Schedules `prediction`, made on `track`, for scoring `horizon` frames later.
+pub(super) fn schedule(
+    track: &mut Track,
+    prediction: &AgentPrediction,
+    frame: u64,
+    horizon: usize,
+    pool: &mut Pool,
+) {
+    let mut pending = pool.take();
+    pending.clear();
+    pending.extend_from_slice(&prediction.predicted);
+    track.schedule(frame, pending, horizon);
 }
 
 /// The first plan perturbing `agent` at `time_s`, if any.

@@ -80,6 +80,11 @@ impl Tracks {
         self.tracks.iter().find(|t| t.agent == agent)
     }
 
+    /// The `i`-th track, in the order of [`iter_mut`](Self::iter_mut).
+    pub(super) fn nth_mut(&mut self, i: usize) -> &mut Track {
+        &mut self.tracks[i]
+    }
+
     /// Every track, in order.
     pub(super) fn iter_mut(&mut self) -> std::slice::IterMut<'_, Track> {
         self.tracks.iter_mut()

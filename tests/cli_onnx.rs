@@ -1,0 +1,114 @@
+//! End-to-end tests of ONNX predictors: `oodwatch export` writes the built-in
+//! learned models as ONNX, `--predictor onnx:FILE` runs them with the same errors,
+//! and bad files are refused by name.
+
+mod common;
+
+use common::{FAST, error_report, fresh_dir, ok, oodwatch};
+
+/// The `clean` and `attacked` columns of `perturb`'s table, per metric.
+fn perturb_table(out: &str) -> Vec<(String, f64, f64)> {
+    out.lines()
+        .skip(2)
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (
+                f[0].to_owned(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn an_exported_ridge_model_gives_the_same_errors_through_onnx() {
+    let dir = fresh_dir("onnx", "export");
+    let model = dir.join("ridge.json");
+    let onnx = dir.join("ridge.onnx");
+    let (model_s, onnx_s) = (model.to_str().unwrap(), onnx.to_str().unwrap());
+    ok(&oodwatch(&[
+        "train",
+        "--predictor",
+        "ridge",
+        "--runs",
+        "1",
+        "--out",
+        model_s,
+    ]));
+    let said = ok(&oodwatch(&[
+        "export",
+        "--predictor",
+        "ridge",
+        "--model",
+        model_s,
+        "--out",
+        onnx_s,
+    ]));
+    assert!(said.contains("use it as --predictor onnx:"), "{said}");
+    let perturb = |predictor: &str| {
+        let out = ok(&oodwatch(&[
+            "perturb",
+            "--predictor",
+            predictor,
+            "--samples",
+            "60",
+            "--black-box",
+        ]));
+        perturb_table(&out)
+    };
+    let native = perturb(&format!("ridge:{model_s}"));
+    let through_onnx = perturb(&format!("onnx:{onnx_s}"));
+    assert_eq!(native.len(), 3);
+    for ((m, clean, attacked), (m2, clean2, attacked2)) in native.iter().zip(&through_onnx) {
+        assert_eq!(m, m2);
+        assert!(
+            (clean - clean2).abs() <= 0.002,
+            "{m}: clean {clean} vs {clean2}"
+        );
+        assert!(
+            (attacked - attacked2).abs() <= 0.02 * attacked,
+            "{m}: attacked {attacked} vs {attacked2}"
+        );
+    }
+    // The closed loop with the ONNX model: the monitor predicts every agent of a
+    // frame in one batch.
+    let out_dir = dir.join("run");
+    let mut args = vec![
+        "run",
+        "straight-deceptive",
+        "--no-plots",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ];
+    let predictor = format!("onnx:{onnx_s}");
+    args.extend(["--predictor", predictor.as_str()]);
+    args.extend(FAST);
+    ok(&oodwatch(&args));
+    let result: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["settings"]["predictor"], predictor.as_str());
+}
+
+#[test]
+fn bad_onnx_predictors_are_refused_by_name() {
+    let dir = fresh_dir("onnx", "bad");
+    let junk = dir.join("junk.onnx");
+    std::fs::write(&junk, b"not a model").unwrap();
+    let spec = format!("onnx:{}", junk.display());
+    let o = oodwatch(&["perturb", "--predictor", &spec, "--samples", "5"]);
+    let report = error_report(&o);
+    assert!(report.contains("not a readable ONNX model"), "{report}");
+    let o = oodwatch(&["perturb", "--predictor", "onnx", "--samples", "5"]);
+    assert!(error_report(&o).contains("onnx:FILE"));
+    let o = oodwatch(&[
+        "export",
+        "--predictor",
+        "cv",
+        "--model",
+        "m.json",
+        "--out",
+        "m.onnx",
+    ]);
+    assert!(error_report(&o).contains("only the learned models"));
+}
