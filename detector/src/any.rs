@@ -79,6 +79,14 @@ impl Detector for AnyDetector {
         }
     }
 
+    fn run_into(&mut self, xs: &[f64], out: &mut Vec<f64>) -> bool {
+        match self {
+            Self::Cusum(d) => d.run_into(xs, out),
+            Self::ZScore(d) => d.run_into(xs, out),
+            Self::ChiSquare(d) => d.run_into(xs, out),
+        }
+    }
+
     fn reset(&mut self) {
         match self {
             Self::Cusum(d) => d.reset(),

@@ -236,7 +236,50 @@ impl Cusum {
     }
 }
 
+/// One step of the walk: `W_t = max(0, W_{t−1} + llr)`, kept as `S_t − min(0, S_1,
+/// …, S_t)` for the running sum `S`: the same statistic to float rounding, but one
+/// update waits on the last only through an addition (and, beside it, a minimum),
+/// not through an addition, a maximum and a minimum in a row. That chain is what
+/// bounds a Single update.
+#[inline(always)]
+fn accumulate(sum: &mut f64, low: &mut f64, statistic: &mut f64, llr: f64) {
+    let s = *sum + llr;
+    let l = if s < *low { s } else { *low };
+    // |S| ≤ REBASE at every step kept implies low ≥ −REBASE.
+    if s.abs() <= REBASE {
+        *sum = s;
+        *low = l;
+        *statistic = s - l;
+    } else {
+        // Rarely (a long walk, or an extreme error): restart the walk at the
+        // statistic, saturated so that a finite error cannot make W infinite.
+        let w = (*statistic + llr).clamp(0.0, f64::MAX);
+        *sum = w;
+        *low = 0.0;
+        *statistic = w;
+    }
+}
+
 impl Detector for Cusum {
+    /// The walk kept in registers over the whole slice.
+    fn run_into(&mut self, xs: &[f64], out: &mut Vec<f64>) -> bool {
+        let (mut sum, mut low, mut statistic) = (self.sum, self.low, self.statistic);
+        let mut skipped = 0;
+        let llr = &self.llr;
+        out.extend(xs.iter().map(|&e| {
+            let r = if e.is_finite() { llr.at(e) } else { f64::NAN };
+            if r.is_nan() {
+                skipped += 1;
+            } else {
+                accumulate(&mut sum, &mut low, &mut statistic, r);
+            }
+            statistic
+        }));
+        (self.sum, self.low, self.statistic) = (sum, low, statistic);
+        self.skipped += skipped;
+        !xs.is_empty() && self.alarmed()
+    }
+
     #[inline]
     fn update(&mut self, e: f64) -> Step {
         let llr = if e.is_finite() {
@@ -247,26 +290,7 @@ impl Detector for Cusum {
         if llr.is_nan() {
             self.skipped += 1;
         } else {
-            // `W_t = max(0, W_{t−1} + llr)` is `S_t − min(0, S_1, …, S_t)` for the
-            // running sum `S`: the same statistic to float rounding, but one update
-            // now waits on the last only through an addition (and, beside it, a
-            // minimum), not through an addition, a maximum and a minimum in a row.
-            // That chain is what bounds a Single update.
-            let sum = self.sum + llr;
-            let low = if sum < self.low { sum } else { self.low };
-            // |S| ≤ REBASE at every step kept implies low ≥ −REBASE.
-            if sum.abs() <= REBASE {
-                self.sum = sum;
-                self.low = low;
-                self.statistic = sum - low;
-            } else {
-                // Rarely (a long walk, or an extreme error): restart the walk at the
-                // statistic, saturated so that a finite error cannot make W infinite.
-                let w = (self.statistic + llr).clamp(0.0, f64::MAX);
-                self.sum = w;
-                self.low = 0.0;
-                self.statistic = w;
-            }
+            accumulate(&mut self.sum, &mut self.low, &mut self.statistic, llr);
         }
         Step {
             statistic: self.statistic,

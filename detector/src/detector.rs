@@ -67,6 +67,21 @@ pub trait Detector {
     fn warm_up(&self) -> usize {
         0
     }
+    /// Feeds every observation of `xs` in order, appending the statistic after
+    /// each to `out`, as [`update`](Detector::update) one by one would; returns
+    /// whether the last update alarmed (`false` for no observation). The CUSUMs
+    /// run it with their state in registers.
+    fn run_into(&mut self, xs: &[f64], out: &mut Vec<f64>) -> bool {
+        out.reserve(xs.len());
+        let mut alarm = false;
+        for &x in xs {
+            let step = self.update(x);
+            alarm = step.alarm;
+            out.push(step.statistic);
+        }
+        alarm
+    }
+
     /// Whether the current statistic is past the threshold.
     fn alarmed(&self) -> bool {
         self.alarm_rule().fires(self.statistic(), self.threshold())

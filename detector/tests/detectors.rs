@@ -280,3 +280,40 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn run_into_equals_update_one_by_one_for_every_detector() {
+    let f = Gmm::new([
+        (0.7, Gaussian::new(0.5, 0.2).unwrap()),
+        (0.3, Gaussian::new(1.5, 0.6).unwrap()),
+    ])
+    .unwrap();
+    let g = f.shifted(1.0).unwrap();
+    let mut xs: Vec<f64> = (0..3000)
+        .map(|i| 0.5 + ((i * 7919) % 1000) as f64 / 400.0 * if i > 2000 { 2.0 } else { 1.0 })
+        .collect();
+    // Non-finite samples are skipped, an extreme one rebases the walk.
+    xs[10] = f64::NAN;
+    xs[20] = f64::INFINITY;
+    xs[2500] = 1e6;
+    for kind in DetectorKind::ALL {
+        let options = DetectorOptions::default();
+        let mut one = AnyDetector::build(kind, &f, &g, &options, 5.0).unwrap();
+        let mut expected = Vec::new();
+        let mut last = false;
+        for &x in &xs {
+            let step = one.update(x);
+            expected.push(step.statistic);
+            last = step.alarm;
+        }
+        let mut many = AnyDetector::build(kind, &f, &g, &options, 5.0).unwrap();
+        let mut got = vec![-1.0];
+        let (head, tail) = xs.split_at(1234);
+        many.run_into(head, &mut got);
+        let alarm = many.run_into(tail, &mut got);
+        assert_eq!(&got[1..], &expected[..], "{kind}");
+        assert_eq!(alarm, last, "{kind}");
+        assert_eq!(many.skipped(), one.skipped(), "{kind}");
+        assert!(!many.run_into(&[], &mut got), "{kind}");
+    }
+}

@@ -9,8 +9,9 @@
 mod export;
 mod graph;
 
+use std::collections::HashMap;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use tract_onnx::prelude::*;
 
@@ -20,8 +21,15 @@ use crate::{Point, PredictError, Predictor, PredictorKind};
 pub use export::{OPSET, export};
 
 /// A predictor read from an ONNX file.
+///
+/// The model is planned for fixed batch sizes, powers of two, each the first time
+/// a batch needs it (a batch is padded with still histories up to its size): a
+/// plan of fixed shapes runs several times faster than one for a symbolic batch.
 pub struct OnnxPredictor {
-    plan: Arc<TypedRunnableModel>,
+    /// The model as read, its input declared `[batch, L_I, 2]`.
+    model: InferenceModel,
+    /// The plans made so far, by batch size.
+    plans: Mutex<HashMap<usize, Arc<TypedRunnableModel>>>,
     history_len: usize,
     horizon: usize,
 }
@@ -92,7 +100,7 @@ impl OnnxPredictor {
         model
             .set_input_fact(0, fact.into())
             .map_err(|e| err(format!("{e:#}")))?;
-        let typed = model.into_typed().map_err(|e| {
+        let typed = model.clone().into_typed().map_err(|e| {
             err(format!(
                 "cannot be analysed for input [batch, {history_len}, 2]: {e:#}"
             ))
@@ -111,15 +119,34 @@ impl OnnxPredictor {
                 out_dims.join(", ")
             )));
         }
-        let plan = typed
-            .into_optimized()
-            .and_then(|m| m.into_runnable())
-            .map_err(|e| err(format!("cannot be planned: {e:#}")))?;
-        Ok(Self {
-            plan,
+        let predictor = Self {
+            model,
+            plans: Mutex::new(HashMap::new()),
             history_len,
             horizon,
-        })
+        };
+        // Plan the single-agent size now, so that a model tract cannot plan fails here.
+        predictor
+            .plan(1)
+            .map_err(|e| err(format!("cannot be planned: {e:#}")))?;
+        Ok(predictor)
+    }
+
+    /// The plan for batches of `size`.
+    fn plan(&self, size: usize) -> TractResult<Arc<TypedRunnableModel>> {
+        let mut plans = self
+            .plans
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(p) = plans.get(&size) {
+            return Ok(Arc::clone(p));
+        }
+        let mut model = self.model.clone();
+        let fact = f32::fact([size, self.history_len, 2]);
+        model.set_input_fact(0, fact.into())?;
+        let plan = model.into_optimized()?.into_runnable()?;
+        plans.insert(size, Arc::clone(&plan));
+        Ok(plan)
     }
 
     /// Runs the model once on `histories` and writes each agent's prediction into
@@ -129,7 +156,8 @@ impl OnnxPredictor {
         if n == 0 {
             return Ok(());
         }
-        let mut input = Vec::with_capacity(n * self.history_len * 2);
+        let size = n.next_power_of_two();
+        let mut input = Vec::with_capacity(size * self.history_len * 2);
         for h in histories {
             check_history(h, self.history_len)?;
             let last = h[h.len() - 1];
@@ -138,13 +166,16 @@ impl OnnxPredictor {
                 input.push((p.y_m - last.y_m) as f32);
             }
         }
+        // Padding: still histories at the origin.
+        input.resize(size * self.history_len * 2, 0.0);
         let failed = |e: TractError| PredictError::BadData(format!("ONNX model: {e:#}"));
-        let tensor = Tensor::from_shape(&[n, self.history_len, 2], &input).map_err(failed)?;
-        let result = self.plan.run(tvec!(tensor.into())).map_err(failed)?;
+        let plan = self.plan(size).map_err(failed)?;
+        let tensor = Tensor::from_shape(&[size, self.history_len, 2], &input).map_err(failed)?;
+        let result = plan.run(tvec!(tensor.into())).map_err(failed)?;
         let view = result[0].to_plain_array_view::<f32>().map_err(failed)?;
-        if view.shape() != [n, self.horizon, 2] {
+        if view.shape() != [size, self.horizon, 2] {
             return Err(PredictError::BadData(format!(
-                "ONNX model returned shape {:?} for {n} histories, expected [{n}, {}, 2]",
+                "ONNX model returned shape {:?} for {size} histories, expected [{size}, {}, 2]",
                 view.shape(),
                 self.horizon
             )));

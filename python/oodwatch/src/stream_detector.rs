@@ -143,22 +143,16 @@ impl Detector {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let values = values.as_array();
         let mut out = Vec::with_capacity(values.len());
-        let (inner, last) = (&mut self.inner, &mut self.last_alarm);
-        match values.as_slice() {
-            Some(slice) => py.detach(|| {
-                for &x in slice {
-                    let step = inner.update(x);
-                    *last = step.alarm;
-                    out.push(step.statistic);
-                }
-            }),
+        let inner = &mut self.inner;
+        let alarm = match values.as_slice() {
+            Some(slice) => py.detach(|| inner.run_into(slice, &mut out)),
             None => {
-                for &x in values.iter() {
-                    let step = inner.update(x);
-                    *last = step.alarm;
-                    out.push(step.statistic);
-                }
+                let owned: Vec<f64> = values.iter().copied().collect();
+                inner.run_into(&owned, &mut out)
             }
+        };
+        if !out.is_empty() {
+            self.last_alarm = alarm;
         }
         Ok(PyArray1::from_vec(py, out))
     }
