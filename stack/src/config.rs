@@ -14,8 +14,10 @@ use predict::{Metric, PredictorKind};
 use serde::{Deserialize, Serialize};
 use sim::BackendKind;
 
-/// Which predictor a run watches: constant velocity, or a learned model of the
-/// named kind loaded from a model file (`oodwatch train` writes them).
+/// Which predictor a run watches: constant velocity, or a model of the named kind
+/// loaded from a file (`oodwatch train` writes ridge and GRU model files, `oodwatch
+/// export` their ONNX form; any ONNX model in the convention of
+/// [`predict::OnnxPredictor`] will do).
 ///
 /// Spelt `cv`, `ridge:FILE`, `gru:FILE` or `onnx:FILE` in batch files and result
 /// files.
