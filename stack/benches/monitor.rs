@@ -54,6 +54,35 @@ fn frames(agents: u32, count: u64) -> Vec<Frame> {
         .collect()
 }
 
+/// Every agent watched, `slots` on its errors, the first slot handing over.
+fn config(slots: Vec<DetectorSlot>) -> MonitorConfig {
+    MonitorConfig {
+        watch: Watch::Neighbours { radius_m: 1e9 },
+        predict_radius_m: 0.0,
+        slots,
+        handover_slot: Some(0),
+        perturbations: Vec::new(),
+        settle_s: 0.0,
+    }
+}
+
+/// Times one `monitor` frame of `stream` as `name`, cycling through the frames
+/// after a warm-up past the first L_I + L_O frames (so every agent predicts and
+/// scores).
+fn bench_frames(c: &mut Criterion, name: &str, mut monitor: Monitor<'_>, stream: &[Frame]) {
+    for fr in &stream[..20] {
+        monitor.observe(fr).unwrap();
+    }
+    let mut i = 20;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let fr = &stream[i];
+            i = if i + 1 == stream.len() { 20 } else { i + 1 };
+            black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
+        })
+    });
+}
+
 fn monitor_frame(c: &mut Criterion) {
     let f = Gmm::new([
         (0.7, Gaussian::new(0.05, 0.03).unwrap()),
@@ -78,14 +107,7 @@ fn monitor_frame(c: &mut Criterion) {
         })
         .collect();
     let cv = ConstantVelocity::new(6, 6).unwrap();
-    let config = MonitorConfig {
-        watch: Watch::Neighbours { radius_m: 1e9 },
-        predict_radius_m: 0.0,
-        slots,
-        handover_slot: Some(0),
-        perturbations: Vec::new(),
-        settle_s: 0.0,
-    };
+    let config = config(slots);
     let stream = frames(100, 400);
     let tracked = scenarios::builtin("straight-id")
         .and_then(|b| b.load())
@@ -101,18 +123,7 @@ fn monitor_frame(c: &mut Criterion) {
         if let Some(s) = perceiving {
             monitor = monitor.perceiving(s);
         }
-        // Warm up past the first L_I + L_O frames, so every agent predicts and scores.
-        for fr in &stream[..20] {
-            monitor.observe(fr).unwrap();
-        }
-        let mut i = 20;
-        c.bench_function(name, |b| {
-            b.iter(|| {
-                let fr = &stream[i];
-                i = if i + 1 == stream.len() { 20 } else { i + 1 };
-                black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
-            })
-        });
+        bench_frames(c, name, monitor, &stream);
     }
 }
 
@@ -142,14 +153,7 @@ fn monitor_frame_learned(c: &mut Criterion) {
         detector: AnyDetector::build(DetectorKind::Mix, &f, &g, &DetectorOptions::default(), 1e9)
             .unwrap(),
     }];
-    let config = MonitorConfig {
-        watch: Watch::Neighbours { radius_m: 1e9 },
-        predict_radius_m: 0.0,
-        slots,
-        handover_slot: Some(0),
-        perturbations: Vec::new(),
-        settle_s: 0.0,
-    };
+    let config = config(slots);
     let stream = frames(100, 400);
     let ridge = ridge_of(&stream);
     let path = std::env::temp_dir().join(format!("oodwatch-bench-{}.onnx", std::process::id()));
@@ -161,18 +165,7 @@ fn monitor_frame_learned(c: &mut Criterion) {
         ("monitor_frame_100_agents_ridge_onnx", &onnx),
     ];
     for (name, predictor) in predictors {
-        let mut monitor = Monitor::new(predictor, config.clone());
-        for fr in &stream[..20] {
-            monitor.observe(fr).unwrap();
-        }
-        let mut i = 20;
-        c.bench_function(name, |b| {
-            b.iter(|| {
-                let fr = &stream[i];
-                i = if i + 1 == stream.len() { 20 } else { i + 1 };
-                black_box(monitor.observe(black_box(fr)).unwrap().updates.len())
-            })
-        });
+        bench_frames(c, name, Monitor::new(predictor, config.clone()), &stream);
     }
 }
 
