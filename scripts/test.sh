@@ -67,3 +67,15 @@ PYO3_PYTHON="$OODWATCH_VENV/bin/python" \
 # The comparisons with the command line run the binary `cargo test` just built.
 OODWATCH_BIN="$PWD/$target_dir/debug/oodwatch" \
     "$OODWATCH_VENV/bin/python" -m pytest -q -rs python/oodwatch/tests
+echo "== a sharded batch on a one-node Slurm cluster (scripts/slurm-local.sh)"
+if [ "$(id -u)" -ne 0 ] || ! command -v apt-get >/dev/null; then
+    echo "notice: not root on a Debian-like system: the Slurm test is skipped"
+else
+    status=0
+    OODWATCH_BIN="$PWD/$target_dir/debug/oodwatch" scripts/slurm-local.sh || status=$?
+    if [ "$status" -eq 3 ]; then
+        echo "notice: Slurm cannot be installed here: the Slurm test is skipped"
+    elif [ "$status" -ne 0 ]; then
+        exit "$status"
+    fi
+fi

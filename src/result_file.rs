@@ -100,6 +100,9 @@ pub struct ResultFile<'a> {
     /// The scenario's length, in a batch (its exposure).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
+    /// The values of a batch's swept parameters at this run's point.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub parameters: std::collections::BTreeMap<String, serde_json::Value>,
     /// The calibration.
     pub calibration: CalibrationRecord,
     /// Every setting of the run, as a batch file would give it.
@@ -116,6 +119,7 @@ impl<'a> ResultFile<'a> {
             result,
             predictor_label: None,
             duration_s: None,
+            parameters: Default::default(),
             calibration: CalibrationRecord {
                 pre_source: cal.sources.0.clone(),
                 post_source: cal.sources.1.clone(),

@@ -2,7 +2,13 @@
 //! parallel, each finished run written atomically, resumable, summarised.
 
 mod atomic;
+mod calibrations;
+mod record;
+mod row;
+mod runs_table;
+mod shard;
 mod summary;
+mod sweep_figures;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, PoisonError};
@@ -11,7 +17,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use stack::experiment::ExperimentConfig;
-use stack::prepare::{Prepared, prepare, run_one};
+use stack::prepare::{Prepared, run_one};
 use stack::record::{NullRecorder, Recorder};
 
 pub use stack::batch::{BatchSpec, predictor_label};
@@ -20,13 +26,19 @@ use crate::backends::AllBackends;
 use crate::recording::recording;
 use crate::result_file::{RESULT_FILE, ResultFile, to_json};
 pub use atomic::write_atomic;
+use calibrations::Group;
+pub use shard::{Shard, ShardSpec};
 
 /// The Rerun recording of a run, in its folder (with `--record`).
 pub const RECORDING: &str = "recording.rrd";
 
+/// A group of runs sharing one calibration: sweep point, scenario, predictor.
+type GroupId = (usize, usize, usize);
+
 /// One run of a batch.
 #[derive(Debug, Clone)]
 struct RunKey {
+    point: usize,
     scenario: usize,
     predictor: usize,
     handover: usize,
@@ -36,6 +48,10 @@ struct RunKey {
 /// What a batch did.
 pub struct BatchReport {
     /// Runs in the batch.
+    pub batch_total: usize,
+    /// The shard run, if one was.
+    pub shard: Option<Shard>,
+    /// Runs in this invocation's part: the whole batch, or the shard's.
     pub total: usize,
     /// Runs skipped because a previous invocation finished them.
     pub skipped: usize,
@@ -43,66 +59,100 @@ pub struct BatchReport {
     pub finished: usize,
     /// Runs that failed now, with their errors.
     pub failed: Vec<(String, String)>,
-    /// Summary files written.
+    /// Summary files written (none by a shard).
     pub files: Vec<PathBuf>,
     /// Why the summary files could not be written, if they could not (the runs'
     /// own files are kept either way).
     pub summary_error: Option<String>,
 }
 
+/// `root`, then the folder of sweep point `point` (none without a sweep).
+fn at_point(root: PathBuf, spec: &BatchSpec, point: usize) -> PathBuf {
+    match spec.points[point].folder() {
+        f if f.is_empty() => root,
+        f => root.join(f),
+    }
+}
+
 /// The folder of one run's files.
 fn run_dir(out: &Path, spec: &BatchSpec, scenario_names: &[String], k: &RunKey) -> PathBuf {
-    out.join("runs")
+    at_point(out.join("runs"), spec, k.point)
         .join(&scenario_names[k.scenario])
         .join(predictor_label(&spec.predictors[k.predictor]))
         .join(spec.handover[k.handover].name())
         .join(format!("seed-{}", k.seed))
 }
 
-/// Runs the batch of `spec` into `out` on `jobs` threads; with `record`, each
-/// monitored run also leaves a Rerun recording beside its results.
+/// How a batch runs: on how many threads, resumed or not, recorded or not, whole
+/// or one shard of it.
+#[derive(Debug, Clone, Copy)]
+pub struct BatchRun {
+    /// Parallel runs.
+    pub jobs: usize,
+    /// Continue a batch in the folder.
+    pub resume: bool,
+    /// Each monitored run also leaves a Rerun recording beside its results.
+    pub record: bool,
+    /// Run only this part (no summary is written then).
+    pub shard: Option<Shard>,
+}
+
+/// Runs the batch of `spec` into `out` as `how` says.
 ///
 /// # Errors
-/// Bad scenarios or predictors, or a calibration that fails; a failing run is
-/// reported in [`BatchReport::failed`] without stopping the others.
-pub fn run_batch(
-    spec: &BatchSpec,
-    out: &Path,
-    jobs: usize,
-    resume: bool,
-    record: bool,
-) -> anyhow::Result<BatchReport> {
-    let scenarios = spec
-        .scenarios
-        .iter()
-        .map(|s| scenarios::resolve(s).with_context(|| format!("batch scenario `{s}`")))
+/// Bad scenarios or predictors, a folder holding another batch; a failing run
+/// or calibration is reported in [`BatchReport::failed`] without stopping the
+/// others.
+pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<BatchReport> {
+    let BatchRun {
+        jobs,
+        resume,
+        record,
+        shard,
+    } = how;
+    // The scenarios of each point: one set unless the sweep changes them.
+    let sets = if spec.sweep.iter().any(|p| p.scenario) {
+        spec.points.len()
+    } else {
+        1
+    };
+    let scenario_sets = (0..sets)
+        .map(|point| spec.scenarios_at(point))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let names: Vec<String> = scenarios.iter().map(|s| s.name().to_owned()).collect();
+    let set_of = |point: usize| &scenario_sets[if sets == 1 { 0 } else { point }];
+    let names: Vec<String> = scenario_sets[0]
+        .iter()
+        .map(|s| s.name().to_owned())
+        .collect();
     let mut keys = Vec::new();
-    for (scenario, s) in scenarios.iter().enumerate() {
-        // A replay is the same recording whatever the seed: one run, the first seed.
-        let runs = stack::sources::distinct_runs(s, spec.seeds.len() as u64);
-        let seeds = &spec.seeds[..usize::try_from(runs).unwrap_or(spec.seeds.len())];
-        for predictor in 0..spec.predictors.len() {
-            for handover in 0..spec.handover.len() {
-                for &seed in seeds {
-                    keys.push(RunKey {
-                        scenario,
-                        predictor,
-                        handover,
-                        seed,
-                    });
+    for point in 0..spec.points.len() {
+        for (scenario, s) in set_of(point).iter().enumerate() {
+            // A replay is the same recording whatever the seed: one run, the first seed.
+            let runs = stack::sources::distinct_runs(s, spec.seeds.len() as u64);
+            let seeds = &spec.seeds[..usize::try_from(runs).unwrap_or(spec.seeds.len())];
+            for predictor in 0..spec.predictors.len() {
+                for handover in 0..spec.handover.len() {
+                    for &seed in seeds {
+                        keys.push(RunKey {
+                            point,
+                            scenario,
+                            predictor,
+                            handover,
+                            seed,
+                        });
+                    }
                 }
             }
         }
     }
-    if out.join("runs").exists() && !resume {
+    // Shards share their folder: each finds the others' runs there.
+    if out.join("runs").exists() && !resume && shard.is_none() {
         bail!(
             "{} already holds runs: pass --resume to continue that batch, or choose another --out",
             out.display()
         );
     }
-    if out.join("runs").exists() {
+    if out.join("runs").exists() || out.join(IDENTITY_FILE).exists() {
         check_identity(out, spec)?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -111,38 +161,64 @@ pub fn run_batch(
         to_json(&spec.identity())?.as_bytes(),
     )?;
     let done = |k: &RunKey| run_dir(out, spec, &names, k).join(RESULT_FILE).is_file();
-    let todo: Vec<RunKey> = keys.iter().filter(|k| !done(k)).cloned().collect();
-    let skipped = keys.len() - todo.len();
+    let part = shard.map_or(0..keys.len(), |s| s.range(keys.len()));
+    let todo: Vec<RunKey> = keys[part.clone()]
+        .iter()
+        .filter(|k| !done(k))
+        .cloned()
+        .collect();
+    let skipped = part.len() - todo.len();
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()?;
     let failed = Mutex::new(Vec::new());
     let finished = pool.install(|| -> anyhow::Result<usize> {
-        // One calibration per (scenario, predictor) that still has runs to do.
-        let mut groups: Vec<(usize, usize)> =
-            todo.iter().map(|k| (k.scenario, k.predictor)).collect();
+        // One calibration per (point, scenario, predictor) that still has runs to do.
+        let mut groups: Vec<GroupId> = todo
+            .iter()
+            .map(|k| (k.point, k.scenario, k.predictor))
+            .collect();
         groups.sort_unstable();
         groups.dedup();
         let bar = progress(groups.len() as u64, "calibrating");
         // A group that cannot be prepared (a missing or corrupt model file, a failed
-        // calibration) fails its own runs; the other groups go on.
-        let prepared: Vec<((usize, usize), Result<Prepared, String>)> = groups
+        // calibration) fails its own runs; the other groups go on. Groups another
+        // process is calibrating are waited for last.
+        let prepare_group = |(pt, s, p): GroupId, wait: bool| {
+            let path = calibrations::file(
+                &at_point(out.join(calibrations::CALIBRATIONS), spec, pt),
+                &names[s],
+                &predictor_label(&spec.predictors[p]),
+            );
+            spec.config(pt, p, 0)
+                .and_then(|config| calibrations::group(&path, &config, &set_of(pt)[s], wait))
+                .with_context(|| {
+                    format!(
+                        "calibrating for `{}` with {}",
+                        names[s],
+                        predictor_label(&spec.predictors[p])
+                    )
+                })
+                .map_err(|e| format!("{e:#}"))
+        };
+        let first: Vec<(GroupId, Result<Group, String>)> = groups
             .par_iter()
-            .map(|&(s, p)| {
-                let r = spec
-                    .config(p, 0)
-                    .and_then(|config| prepare(&AllBackends, &config, &scenarios[s]))
-                    .with_context(|| {
-                        format!(
-                            "calibrating for `{}` with {}",
-                            names[s],
-                            predictor_label(&spec.predictors[p])
-                        )
-                    })
-                    .map_err(|e| format!("{e:#}"));
+            .map(|&g| (g, prepare_group(g, false)))
+            .collect();
+        let prepared: Vec<(GroupId, Result<Prepared, String>)> = first
+            .into_par_iter()
+            .map(|(g, r)| {
+                let r = match r {
+                    Ok(Group::Busy) => prepare_group(g, true),
+                    other => other,
+                };
                 bar.inc(1);
-                ((s, p), r)
+                let r = r.and_then(|group| match group {
+                    Group::Ready(p) => Ok(*p),
+                    Group::Busy => Err("its calibration was not finished".to_owned()),
+                });
+                (g, r)
             })
             .collect();
         bar.finish_and_clear();
@@ -152,11 +228,17 @@ pub fn run_batch(
             .map(|k| {
                 let outcome = match prepared
                     .iter()
-                    .find(|(g, _)| *g == (k.scenario, k.predictor))
+                    .find(|(g, _)| *g == (k.point, k.scenario, k.predictor))
                 {
-                    Some((_, Ok(prep))) => {
-                        run_and_write(out, spec, &names, &scenarios[k.scenario], prep, k, record)
-                    }
+                    Some((_, Ok(prep))) => run_and_write(
+                        out,
+                        spec,
+                        &names,
+                        &set_of(k.point)[k.scenario],
+                        prep,
+                        k,
+                        record,
+                    ),
                     Some((_, Err(why))) => Err(anyhow::anyhow!("{why}")),
                     None => Err(anyhow::anyhow!("no calibration was prepared for this run")),
                 };
@@ -184,12 +266,20 @@ pub fn run_batch(
     let mut failed = failed.into_inner().unwrap_or_else(PoisonError::into_inner);
     failed.sort();
     let dirs: Vec<PathBuf> = keys.iter().map(|k| run_dir(out, spec, &names, k)).collect();
-    let (files, summary_error) = match summary::write(out, spec, &names, &dirs) {
-        Ok(files) => (files, None),
-        Err(e) => (Vec::new(), Some(format!("{e:#}"))),
+    let (files, summary_error) = if shard.is_some() {
+        // The other shards may still be running: the summary is the last step's.
+        (Vec::new(), None)
+    } else {
+        let parameters: Vec<String> = spec.sweep.iter().map(|p| p.name.clone()).collect();
+        match summary::write(out, &parameters, &dirs) {
+            Ok(files) => (files, None),
+            Err(e) => (Vec::new(), Some(format!("{e:#}"))),
+        }
     };
     Ok(BatchReport {
-        total: keys.len(),
+        batch_total: keys.len(),
+        shard,
+        total: part.len(),
         skipped,
         finished,
         failed,
@@ -270,10 +360,16 @@ fn run_and_write(
         run_one(&AllBackends, prepared, &experiment, &seeded, recorder)
     })?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let config = spec.config(k.predictor, k.handover)?;
+    let config = spec.config(k.point, k.predictor, k.handover)?;
+    let parameters = spec.points[k.point]
+        .values
+        .iter()
+        .map(|(name, v)| Ok((name.clone(), serde_json::to_value(v)?)))
+        .collect::<anyhow::Result<_>>()?;
     let file = ResultFile {
         predictor_label: Some(predictor_label(&spec.predictors[k.predictor])),
         duration_s: Some(seeded.duration_s()),
+        parameters,
         ..ResultFile::new(&result, prepared, &config)
     };
     // result.json is written last: its presence marks the run finished.

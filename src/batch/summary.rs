@@ -8,12 +8,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
-use serde_json::Value;
 use stack::system_calibration::MeasuredRate;
 
-use super::BatchSpec;
 use super::atomic::write_atomic;
+use super::record::read_all;
+use super::row::Row;
 
 /// The columns of `summary.csv`.
 const CSV_HEADER: [&str; 14] = [
@@ -33,92 +32,24 @@ const CSV_HEADER: [&str; 14] = [
     "hard_brakes_oracle",
 ];
 
-struct Row {
-    scenario: String,
-    predictor: String,
-    handover: String,
-    seed: u64,
-    onset_s: Option<f64>,
-    duration_s: f64,
-    alarm_s: Option<f64>,
-    delay_s: Option<f64>,
-    false_handover: bool,
-    /// When the detectors started listening.
-    listen_from_s: f64,
-    /// (collisions, hard brakes) with the monitor, with none, with the oracle; none
-    /// for an open-loop run.
-    outcomes: Option<[(u64, u64); 3]>,
-}
-
-fn read(dir: &Path) -> anyhow::Result<Option<Row>> {
-    let path = dir.join("result.json");
-    if !path.is_file() {
-        return Ok(None);
-    }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let v: Value =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-    let outcome = |i: usize| {
-        let o = &v["outcomes"][i];
-        (
-            o["collisions"].as_u64().unwrap_or(0),
-            o["hard_brakes"].as_u64().unwrap_or(0),
-        )
-    };
-    let open_loop = v["open_loop"].as_bool().unwrap_or(false);
-    let handover = v["handover_detector"].as_str().unwrap_or_default();
-    let (alarm_s, delay_s, false_handover) = if open_loop {
-        let detectors = v["detectors"]
-            .as_array()
-            .map(Vec::as_slice)
-            .unwrap_or_default();
-        let d = detectors
-            .iter()
-            .find(|d| d["detector"].as_str() == Some(handover))
-            .unwrap_or(&Value::Null);
-        (
-            d["alarm_s"].as_f64(),
-            d["delay_s"].as_f64(),
-            d["false_alarm"].as_bool().unwrap_or(false),
-        )
-    } else {
-        let monitor = &v["outcomes"][0];
-        (
-            monitor["alarm_s"].as_f64(),
-            monitor["alarm_minus_onset_s"].as_f64(),
-            monitor["false_handover"].as_bool().unwrap_or(false),
-        )
-    };
-    Ok(Some(Row {
-        scenario: v["scenario"].as_str().unwrap_or_default().to_owned(),
-        predictor: v["predictor_label"].as_str().unwrap_or_default().to_owned(),
-        handover: handover.to_owned(),
-        seed: v["seed"].as_u64().unwrap_or_default(),
-        onset_s: v["onset_s"].as_f64(),
-        duration_s: v["duration_s"].as_f64().unwrap_or_default(),
-        listen_from_s: v["listen_from_s"].as_f64().unwrap_or_default(),
-        alarm_s,
-        delay_s,
-        false_handover,
-        outcomes: (!open_loop).then(|| [outcome(0), outcome(1), outcome(2)]),
-    }))
-}
-
 /// Seed of the bootstrap intervals of the paired table.
 const BOOTSTRAP_SEED: u64 = 20_241_215;
 
 /// The paired-outcomes table of the closed-loop groups: runs with a collision per
 /// policy, and the monitor's and the oracle's handover against none, run by run.
-fn paired_table(groups: &BTreeMap<(String, String, String), Vec<&Row>>) -> String {
+fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
+    let sweep = !parameters.is_empty();
     let mut md = String::from(
         "\nPaired outcomes (the same seeds under each policy): runs with a collision, and each \
          handover against none — the change in the share of runs with a collision, its \
          bootstrap 95 % interval, the exact McNemar p-value and the discordant runs (only \
          this policy / only none); a difference resting on no discordant run tests nothing.\n\n\
-         | scenario | predictor | handover | runs | runs with a collision monitor / none / oracle | monitor − none | oracle − none | share of the oracle's benefit recovered |\n\
-         |---|---|---|---|---|---|---|---|\n",
+",
     );
+    md.push_str(if sweep { "| point " } else { "" });
+    md.push_str("| scenario | predictor | handover | runs | runs with a collision monitor / none / oracle | monitor − none | oracle − none | share of the oracle's benefit recovered |\n");
+    md.push_str(if sweep { "|---" } else { "" });
+    md.push_str("|---|---|---|---|---|---|---|---|\n");
     let diff = |d: &stack::paired::PairedDifference| {
         let p = if d.p_value < 1e-3 {
             format!("{:.1e}", d.p_value)
@@ -130,7 +61,7 @@ fn paired_table(groups: &BTreeMap<(String, String, String), Vec<&Row>>) -> Strin
             d.difference, d.ci95.0, d.ci95.1, d.only_a, d.only_b
         )
     };
-    for ((scenario, predictor, handover), rs) in groups {
+    for ((values, scenario, predictor, handover), rs) in groups {
         let runs: Vec<stack::paired::Paired> = rs
             .iter()
             .filter_map(|r| r.outcomes)
@@ -141,6 +72,9 @@ fn paired_table(groups: &BTreeMap<(String, String, String), Vec<&Row>>) -> Strin
         }
         let p = stack::paired::paired_outcomes(&runs, BOOTSTRAP_SEED);
         let [m, n, o] = p.with_collision;
+        if sweep {
+            md.push_str(&format!("| {} ", point_cell(parameters, values)));
+        }
         md.push_str(&format!(
             "| {scenario} | {predictor} | {handover} | {} | {m} / {n} / {o} | {} | {} | {} |\n",
             p.runs,
@@ -161,11 +95,17 @@ fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     (!sorted.is_empty()).then(|| sorted[((sorted.len() - 1) as f64 * q).round() as usize])
 }
 
-/// The text of `summary.csv`: one row per run, fields quoted where they hold a comma
-/// or a quote.
-fn summary_csv(rows: &[Row]) -> anyhow::Result<Vec<u8>> {
+/// The text of `summary.csv`: one row per run, the swept `parameters` (if any)
+/// after the seed, fields quoted where they hold a comma or a quote.
+fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
     let mut csv = csv::Writer::from_writer(Vec::new());
-    csv.write_record(CSV_HEADER)?;
+    let (key, rest) = CSV_HEADER.split_at(4);
+    csv.write_record(
+        key.iter()
+            .copied()
+            .chain(parameters.iter().map(String::as_str))
+            .chain(rest.iter().copied()),
+    )?;
     for r in rows {
         let outcomes: Vec<String> = match r.outcomes {
             Some(o) => o
@@ -180,54 +120,72 @@ fn summary_csv(rows: &[Row]) -> anyhow::Result<Vec<u8>> {
             opt(r.alarm_s),
             opt(r.delay_s),
         );
+        let key = [r.scenario.as_str(), &r.predictor, &r.handover, &seed];
         let fields = [
-            r.scenario.as_str(),
-            &r.predictor,
-            &r.handover,
-            &seed,
-            &onset,
+            onset.as_str(),
             &alarm,
             &delay,
             if r.false_handover { "true" } else { "false" },
         ];
         csv.write_record(
-            fields
-                .into_iter()
+            key.into_iter()
+                .chain(r.parameters.iter().map(String::as_str))
+                .chain(fields)
                 .chain(outcomes.iter().map(String::as_str)),
         )?;
     }
     Ok(csv.into_inner().map_err(|e| e.into_error())?)
 }
 
-/// Writes `summary.csv` and `summary.md` from the finished runs among `dirs`.
-pub fn write(
-    out: &Path,
-    _spec: &BatchSpec,
-    _names: &[String],
-    dirs: &[PathBuf],
-) -> anyhow::Result<Vec<PathBuf>> {
-    let mut rows = Vec::new();
-    for d in dirs {
-        if let Some(r) = read(d)? {
-            rows.push(r);
-        }
-    }
-    let csv = summary_csv(&rows)?;
+/// Runs summarised together: the same point of the sweep, scenario, predictor
+/// and handover detector.
+type GroupKey = (Vec<String>, String, String, String);
+
+/// The sweep point of a group as a table cell (`takeover_s=1, …`).
+fn point_cell(parameters: &[String], values: &[String]) -> String {
+    parameters
+        .iter()
+        .zip(values)
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Writes `summary.csv`, `summary.md` and `runs.csv` from the finished runs
+/// among `dirs`, whose swept parameters are `parameters` (empty without a sweep).
+///
+/// # Errors
+/// A result that cannot be read, or a file that cannot be written.
+pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    let records = read_all(dirs)?;
+    let rows: Vec<Row> = records.iter().map(Row::of).collect();
+    let csv = summary_csv(parameters, &rows)?;
     let csv_path = out.join("summary.csv");
     write_atomic(&csv_path, &csv)?;
 
-    let mut groups: BTreeMap<(String, String, String), Vec<&Row>> = BTreeMap::new();
+    let mut groups: BTreeMap<GroupKey, Vec<&Row>> = BTreeMap::new();
     for r in &rows {
         groups
-            .entry((r.scenario.clone(), r.predictor.clone(), r.handover.clone()))
+            .entry((
+                r.parameters.clone(),
+                r.scenario.clone(),
+                r.predictor.clone(),
+                r.handover.clone(),
+            ))
             .or_default()
             .push(r);
     }
-    let mut md = String::from(
-        "| scenario | predictor | handover | runs | detected | delay median (s) | delay p10–p90 (s) | false handovers / h of listening (95 % CI) | collisions monitor / none / oracle | hard brakes monitor / none / oracle |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+    let sweep = !parameters.is_empty();
+    let mut md = String::from(if sweep { "| point " } else { "" });
+    md.push_str(
+        "| scenario | predictor | handover | runs | detected | delay median (s) | delay p10–p90 (s) | false handovers / h of listening (95 % CI) | collisions monitor / none / oracle | hard brakes monitor / none / oracle |\n",
     );
-    for ((scenario, predictor, handover), rs) in &groups {
+    md.push_str(if sweep { "|---" } else { "" });
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for ((values, scenario, predictor, handover), rs) in &groups {
+        if sweep {
+            md.push_str(&format!("| {} ", point_cell(parameters, values)));
+        }
         let mut delays: Vec<f64> = rs
             .iter()
             .filter(|r| !r.false_handover)
@@ -236,19 +194,7 @@ pub fn write(
         delays.sort_by(f64::total_cmp);
         // Exposure: in-distribution listening time, from the settling time to
         // the onset (or the end), or to a false handover, which ends listening.
-        let id_hours: f64 = rs
-            .iter()
-            .map(|r| {
-                let mut end = r.onset_s.unwrap_or(r.duration_s).min(r.duration_s);
-                if r.false_handover
-                    && let Some(a) = r.alarm_s
-                {
-                    end = end.min(a);
-                }
-                (end - r.listen_from_s).max(0.0)
-            })
-            .sum::<f64>()
-            / 3600.0;
+        let id_hours: f64 = rs.iter().map(|r| r.listening_hours()).sum();
         let false_count = rs.iter().filter(|r| r.false_handover).count() as u64;
         // Collisions (j = 0) or hard brakes (j = 1) of each policy, summed; `n/a`
         // for open-loop runs.
@@ -291,10 +237,17 @@ pub fn write(
             column(1),
         ));
     }
-    md.push_str(&paired_table(&groups));
+    md.push_str(&paired_table(parameters, &groups));
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;
-    Ok(vec![csv_path, md_path])
+    let runs_path = out.join(super::runs_table::RUNS_CSV);
+    write_atomic(
+        &runs_path,
+        &super::runs_table::runs_csv(parameters, &records)?,
+    )?;
+    let mut files = vec![csv_path, md_path, runs_path];
+    files.extend(super::sweep_figures::write(out, parameters, &rows)?);
+    Ok(files)
 }
 
 #[cfg(test)]
@@ -307,6 +260,7 @@ mod tests {
             predictor: predictor.to_owned(),
             handover: "mix".to_owned(),
             seed: 7,
+            parameters: Vec::new(),
             onset_s: Some(30.0),
             duration_s: 60.0,
             alarm_s: Some(31.25),
@@ -319,16 +273,19 @@ mod tests {
 
     #[test]
     fn ordinary_rows_are_plain_comma_separated_values() {
-        let text = summary_csv(&[
-            row("straight-ood", "cv", Some([(0, 1), (2, 3), (0, 0)])),
-            Row {
-                onset_s: None,
-                alarm_s: None,
-                delay_s: None,
-                false_handover: true,
-                ..row("weave", "ridge-m1", None)
-            },
-        ])
+        let text = summary_csv(
+            &[],
+            &[
+                row("straight-ood", "cv", Some([(0, 1), (2, 3), (0, 0)])),
+                Row {
+                    onset_s: None,
+                    alarm_s: None,
+                    delay_s: None,
+                    false_handover: true,
+                    ..row("weave", "ridge-m1", None)
+                },
+            ],
+        )
         .unwrap();
         let expected = format!(
             "{}\nstraight-ood,cv,mix,7,30,31.25,1.25,false,0,1,2,3,0,0\n\
@@ -341,7 +298,7 @@ mod tests {
     #[test]
     fn names_with_commas_and_quotes_are_quoted_and_read_back() {
         let (scenario, predictor) = ("merge, wet", "ridge-\"m1\"");
-        let text = summary_csv(&[row(scenario, predictor, None)]).unwrap();
+        let text = summary_csv(&[], &[row(scenario, predictor, None)]).unwrap();
         let line = String::from_utf8(text.clone()).unwrap();
         assert!(
             line.contains("\n\"merge, wet\",\"ridge-\"\"m1\"\"\",mix,"),

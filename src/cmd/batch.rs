@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::Args;
 
-use crate::batch::{BatchSpec, run_batch};
+use crate::batch::{BatchRun, BatchSpec, ShardSpec, run_batch};
 
 /// Arguments of `batch`.
 #[derive(Debug, Args)]
@@ -26,6 +26,13 @@ pub struct BatchArgs {
     /// folder).
     #[arg(long)]
     record: bool,
+    /// Run one part of the batch into the shared --out: K/N (shard K of N, in
+    /// contiguous blocks of the runs), slurm (from SLURM_ARRAY_TASK_ID,
+    /// SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT), k8s/N or k8s (from
+    /// JOB_COMPLETION_INDEX, and N or OODWATCH_SHARD_COUNT). Shards write no
+    /// summary: once all have finished, `--resume` writes it.
+    #[arg(long, value_name = "K/N|slurm|k8s[/N]")]
+    shard: Option<ShardSpec>,
 }
 
 /// Runs `batch`.
@@ -41,10 +48,23 @@ pub fn execute(args: BatchArgs) -> anyhow::Result<()> {
         // Refused before any calibration when this build cannot record.
         crate::recording::file(args.out.join("recording.rrd"))?;
     }
-    let report = run_batch(&spec, &args.out, jobs, args.resume, args.record)?;
+    let shard = args
+        .shard
+        .map(|s| s.resolve(&|name| std::env::var(name).ok()))
+        .transpose()?;
+    let how = BatchRun {
+        jobs,
+        resume: args.resume,
+        record: args.record,
+        shard,
+    };
+    let report = run_batch(&spec, &args.out, how)?;
+    let count = match report.shard {
+        Some(s) => format!("shard {s}: {} of {}", report.total, report.batch_total),
+        None => report.total.to_string(),
+    };
     println!(
-        "{} runs: {} finished now, {} already done, {} failed -> {}",
-        report.total,
+        "{count} runs: {} finished now, {} already done, {} failed -> {}",
         report.finished,
         report.skipped,
         report.failed.len(),
@@ -55,6 +75,13 @@ pub fn execute(args: BatchArgs) -> anyhow::Result<()> {
     }
     for (run, why) in &report.failed {
         eprintln!("failed {run}: {why}");
+    }
+    if report.shard.is_some() && report.failed.is_empty() {
+        println!(
+            "once every shard has finished: oodwatch batch {} --out {} --resume (writes the summary)",
+            args.file.display(),
+            args.out.display()
+        );
     }
     let failed = (!report.failed.is_empty()).then(|| {
         format!(

@@ -2,12 +2,14 @@
 //! error stream with every detector's statistic against its threshold (the paper's
 //! Fig. 8) and error histograms with the fitted mixtures (Fig. 5); of the
 //! reproduction, delays at one MTFA (Fig. 9) and delay against MTFA (Fig. 10); of
-//! `realism`, quantile–quantile panels of a scenario against recordings.
+//! `realism`, quantile–quantile panels of a scenario against recordings; of a
+//! batch's sweep, its measures against each swept parameter.
 
 mod figure;
 mod figures;
 mod paper;
 mod realism;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -20,6 +22,7 @@ use figure::plot_err;
 pub use figures::{HistogramFigure, StreamFigure, TrajectoryFigure};
 pub use paper::{DelayBarsFigure, TradeOffFigure};
 pub use realism::QqFigure;
+pub use sweep::{SweepFigure, SweepSeries};
 
 /// The font of every figure's text, shipped with the program: DejaVu Sans
 /// (Bitstream Vera licence, see `assets/fonts/DejaVuSans-LICENSE.txt`), so that

@@ -8,14 +8,18 @@
 use std::path::Path;
 
 use crate::config::{PredictorSpec, RunConfig, RunOptions};
+use crate::sweep::{self, Parameter, Point};
 use anyhow::Context;
 use detector::DetectorKind;
+use scenarios::Scenario;
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BatchFile {
     batch: RawBatch,
+    #[serde(default)]
+    sweep: toml::Table,
 }
 
 #[derive(Debug, Deserialize)]
@@ -58,8 +62,15 @@ pub struct BatchSpec {
     /// Handover detectors: one run per entry.
     pub handover: Vec<DetectorKind>,
     /// The settings every run shares (its predictor and handover are the first
-    /// entries above; [`BatchSpec::config`] gives each run's own).
+    /// entries above; [`BatchSpec::config`] gives each run's own), before a sweep
+    /// changes them.
     pub settings: RunConfig,
+    /// The swept parameters, by name (none without a `[sweep]`).
+    pub sweep: Vec<Parameter>,
+    /// Their combinations: one empty point without a sweep.
+    pub points: Vec<Point>,
+    /// The settings of each point.
+    point_settings: Vec<RunConfig>,
 }
 
 /// The label of a predictor in run keys: `cv`, or the kind with the model's file
@@ -135,12 +146,23 @@ impl BatchSpec {
         let Some(&first_handover) = b.handover.first() else {
             return Err(fail("handover", "needs at least one detector".into()));
         };
-        let mut options = RunOptions::deserialize(toml::Value::Table(b.settings)).map_err(|e| {
-            let message = e.message().to_owned();
-            let field = message.split('`').nth(1).unwrap_or("").to_owned();
-            let at = key_line(&text, &field).map_or_else(String::new, |l| format!(":{l}"));
-            anyhow::anyhow!("{}{at}: batch: {message}", path.display())
+        let run_keys: Vec<String> = match serde_json::to_value(RunOptions::default()) {
+            Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        };
+        let run_keys: Vec<&str> = run_keys
+            .iter()
+            .map(String::as_str)
+            .filter(|k| !["predictor", "handover"].contains(k))
+            .collect();
+        let params = sweep::parameters(&raw.sweep, &run_keys).map_err(|e| {
+            let at = text
+                .lines()
+                .position(|l| l.trim_start().starts_with("[sweep"))
+                .map_or_else(String::new, |l| format!(":{}", l + 1));
+            anyhow::anyhow!("{}{at}: sweep: {e}", path.display())
         })?;
+        let points = sweep::points(&params);
         let resolve = |s: &String| {
             if s.ends_with(".toml") {
                 base.join(s).display().to_string()
@@ -148,8 +170,6 @@ impl BatchSpec {
                 s.clone()
             }
         };
-        options.id_scenario = options.id_scenario.as_ref().map(resolve);
-        options.ood_scenario = options.ood_scenario.as_ref().map(resolve);
         let predictors: Vec<PredictorSpec> = b
             .predictors
             .into_iter()
@@ -171,35 +191,108 @@ impl BatchSpec {
                 ));
             }
         }
-        options.predictor = predictors[0].clone();
-        options.handover = first_handover;
-        let settings = RunConfig::new(options).map_err(|e| fail(e.key, e.reason))?;
-        for &h in &b.handover {
-            settings
-                .with_handover(h)
-                .map_err(|e| fail("handover", e.reason))?;
-        }
+        // The settings of a point (the base ones for the empty point), validated.
+        let settings_of = |point: &Point| -> anyhow::Result<RunConfig> {
+            let mut table = b.settings.clone();
+            point.apply_settings(&params, &mut table);
+            let within = if point.values.is_empty() {
+                String::new()
+            } else {
+                format!(" (at the sweep point {})", point.folder())
+            };
+            let mut options = RunOptions::deserialize(toml::Value::Table(table)).map_err(|e| {
+                let message = e.message().to_owned();
+                let field = message.split('`').nth(1).unwrap_or("").to_owned();
+                let at = key_line(&text, &field).map_or_else(String::new, |l| format!(":{l}"));
+                anyhow::anyhow!("{}{at}: batch: {message}{within}", path.display())
+            })?;
+            options.id_scenario = options.id_scenario.as_ref().map(resolve);
+            options.ood_scenario = options.ood_scenario.as_ref().map(resolve);
+            options.predictor = predictors[0].clone();
+            options.handover = first_handover;
+            let settings = RunConfig::new(options).map_err(|e| {
+                let e = fail(e.key, e.reason);
+                anyhow::anyhow!("{e}{within}")
+            })?;
+            for &h in &b.handover {
+                settings.with_handover(h).map_err(|e| {
+                    let e = fail("handover", e.reason);
+                    anyhow::anyhow!("{e}{within}")
+                })?;
+            }
+            Ok(settings)
+        };
+        let settings = settings_of(&Point { values: Vec::new() })?;
+        let point_settings = if params.iter().any(|p| !p.scenario) {
+            points
+                .iter()
+                .map(settings_of)
+                .collect::<anyhow::Result<Vec<_>>>()?
+        } else {
+            vec![settings.clone(); points.len()]
+        };
         Ok(Self {
             scenarios: b.scenarios.iter().map(resolve).collect(),
             seeds,
             predictors,
             handover: b.handover,
             settings,
+            sweep: params,
+            points,
+            point_settings,
         })
     }
 
-    /// The configuration of the runs with predictor `predictor` and handover
-    /// detector `handover` (indices into the lists).
+    /// The configuration of the runs at sweep point `point` with predictor
+    /// `predictor` and handover detector `handover` (indices into the lists).
     ///
     /// # Errors
     /// Never for a spec that [`load`](Self::load) returned; an index out of
     /// range otherwise.
-    pub fn config(&self, predictor: usize, handover: usize) -> anyhow::Result<RunConfig> {
-        let (Some(p), Some(&h)) = (self.predictors.get(predictor), self.handover.get(handover))
-        else {
-            anyhow::bail!("no predictor {predictor} or handover detector {handover} in the batch");
+    pub fn config(
+        &self,
+        point: usize,
+        predictor: usize,
+        handover: usize,
+    ) -> anyhow::Result<RunConfig> {
+        let (Some(s), Some(p), Some(&h)) = (
+            self.point_settings.get(point),
+            self.predictors.get(predictor),
+            self.handover.get(handover),
+        ) else {
+            anyhow::bail!(
+                "no point {point}, predictor {predictor} or handover detector {handover} in the batch"
+            );
         };
-        Ok(self.settings.with_predictor(p.clone()).with_handover(h)?)
+        Ok(s.with_predictor(p.clone()).with_handover(h)?)
+    }
+
+    /// The scenarios of the batch at sweep point `point`, with its scenario
+    /// fields in place, validated.
+    ///
+    /// # Errors
+    /// A scenario that cannot be read or is invalid with the point's values,
+    /// naming the scenario and the point.
+    pub fn scenarios_at(&self, point: usize) -> anyhow::Result<Vec<Scenario>> {
+        let Some(pt) = self.points.get(point) else {
+            anyhow::bail!("no point {point} in the batch");
+        };
+        let sweeps_scenarios = self.sweep.iter().any(|p| p.scenario);
+        self.scenarios
+            .iter()
+            .map(|s| {
+                if !sweeps_scenarios {
+                    return scenarios::resolve(s).with_context(|| format!("batch scenario `{s}`"));
+                }
+                let (text, origin, base) = sweep::scenario_text(s)?;
+                let changed = pt.apply_scenario(&self.sweep, &text).with_context(|| {
+                    format!("batch scenario `{s}` at the sweep point {}", pt.folder())
+                })?;
+                Scenario::from_toml_str_in(&changed, &origin, &base).with_context(|| {
+                    format!("batch scenario `{s}` at the sweep point {}", pt.folder())
+                })
+            })
+            .collect()
     }
 }
 
@@ -246,6 +339,9 @@ pub struct BatchIdentity {
     pub handover: Vec<DetectorKind>,
     /// The settings every run shares.
     pub settings: RunOptions,
+    /// The swept parameters' names (their values may grow, as seeds may).
+    #[serde(default)]
+    pub sweep: Vec<String>,
 }
 
 /// The version of [`BatchIdentity`]'s layout.
@@ -259,6 +355,7 @@ impl BatchSpec {
             predictors: self.predictors.clone(),
             handover: self.handover.clone(),
             settings: self.settings.options().clone(),
+            sweep: self.sweep.iter().map(|p| p.name.clone()).collect(),
         }
     }
 }
@@ -273,6 +370,9 @@ impl BatchIdentity {
         }
         if self.handover != other.handover {
             out.push("handover".to_owned());
+        }
+        if self.sweep != other.sweep {
+            out.push("the swept parameters".to_owned());
         }
         let (a, b) = (
             toml::Value::try_from(&self.settings).ok(),

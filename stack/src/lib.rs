@@ -8,10 +8,12 @@
 //! with its null and in-memory recorders, error pools and threshold
 //! [`calibration`], the three-run [`experiment`], training windows
 //! ([`samples`]), one validated run configuration ([`config`]) that flags and
-//! batch files ([`batch`]) both turn into, and the pipeline
+//! batch files ([`batch`], with their [`sweep`]s) both turn into, and the pipeline
 //! that turns it into a prepared, calibrated experiment ([`prepare`],
-//! [`sources`], [`reproduction`]); and [`realism`], a scenario's traffic beside
-//! recorded traffic as a predictor sees both.
+//! [`sources`], [`reproduction`]), a preparation written to a file and read
+//! back ([`preparation_file`], shared by the shards of a batch); and
+//! [`realism`], a scenario's traffic beside recorded traffic as a predictor sees
+//! both.
 //!
 //! **Not for:** simulating traffic (the `sim` crate, behind its
 //! `TrafficBackend` trait), statistics (`detector`), predictors themselves
@@ -52,6 +54,7 @@ pub mod handover_rate;
 pub mod monitor;
 pub mod open_loop;
 pub mod paired;
+pub mod preparation_file;
 pub mod prepare;
 pub mod realism;
 pub mod record;
@@ -59,6 +62,7 @@ pub mod reproduction;
 pub mod samples;
 pub mod sources;
 mod stepping;
+pub mod sweep;
 pub mod system_cache;
 pub mod system_calibration;
 mod world_report;

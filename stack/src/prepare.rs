@@ -531,7 +531,7 @@ pub fn calibrate_at_system_level(
 
 /// What identifies a predictor in a cache key: its kind, and its model file's
 /// bytes.
-fn predictor_identity(spec: &PredictorSpec) -> String {
+pub(crate) fn predictor_identity(spec: &PredictorSpec) -> String {
     match spec.model() {
         None => spec.kind().to_string(),
         Some(file) => format!("{}:{}", spec.kind(), system_cache::file_hash(file)),

@@ -1,0 +1,73 @@
+//! One finished run as the summaries and the sweep figures see it: its key, the
+//! values of the swept parameters, the handover's alarm and verdict, exposure
+//! and, closed loop, the outcomes per policy.
+
+use super::record::{RunRecord, cell};
+
+/// One finished run.
+pub(super) struct Row {
+    pub(super) scenario: String,
+    pub(super) predictor: String,
+    pub(super) handover: String,
+    pub(super) seed: u64,
+    /// The values of the swept parameters, in the batch's order.
+    pub(super) parameters: Vec<String>,
+    pub(super) onset_s: Option<f64>,
+    pub(super) duration_s: f64,
+    pub(super) alarm_s: Option<f64>,
+    pub(super) delay_s: Option<f64>,
+    pub(super) false_handover: bool,
+    /// When the detectors started listening.
+    pub(super) listen_from_s: f64,
+    /// (collisions, hard brakes) with the monitor, with none, with the oracle; none
+    /// for an open-loop run.
+    pub(super) outcomes: Option<[(u64, u64); 3]>,
+}
+
+impl Row {
+    /// Hours of in-distribution listening: from the settling time to the onset
+    /// (or the end), or to a false handover, which ends listening.
+    pub(super) fn listening_hours(&self) -> f64 {
+        let mut end = self.onset_s.unwrap_or(self.duration_s).min(self.duration_s);
+        if self.false_handover
+            && let Some(a) = self.alarm_s
+        {
+            end = end.min(a);
+        }
+        (end - self.listen_from_s).max(0.0) / 3600.0
+    }
+
+    pub(super) fn of(v: &RunRecord) -> Self {
+        let outcome = |i: usize| {
+            v.outcomes
+                .get(i)
+                .map_or((0, 0), |o| (o.collisions, o.hard_brakes))
+        };
+        let (alarm_s, delay_s, false_handover) = if v.open_loop {
+            v.detectors
+                .iter()
+                .find(|d| d.detector == v.handover_detector)
+                .map_or((None, None, false), |d| {
+                    (d.alarm_s, d.delay_s, d.false_alarm)
+                })
+        } else {
+            v.outcomes.first().map_or((None, None, false), |m| {
+                (m.alarm_s, m.alarm_minus_onset_s, m.false_handover)
+            })
+        };
+        Row {
+            scenario: v.scenario.clone(),
+            predictor: v.predictor_label.clone(),
+            handover: v.handover_detector.clone(),
+            seed: v.seed,
+            parameters: v.parameters.values().map(cell).collect(),
+            onset_s: v.onset_s,
+            duration_s: v.duration_s,
+            listen_from_s: v.listen_from_s,
+            alarm_s,
+            delay_s,
+            false_handover,
+            outcomes: (!v.open_loop).then(|| [outcome(0), outcome(1), outcome(2)]),
+        }
+    }
+}

@@ -1,0 +1,205 @@
+//! `runs.csv`: the tidy table of a batch, one row per run and detector, every
+//! column one variable, so that `pandas.read_csv` or `polars.read_csv` loads a
+//! whole batch in one line.
+//!
+//! The run's key (scenario, predictor, handover detector, seed) and its swept
+//! parameters come first, then the detector's threshold and first alarm, then the
+//! run's onset and exposure and, per handover policy (monitor, never, oracle), its
+//! handover and outcomes, repeated on each of the run's rows. Empty cells are
+//! missing values: no alarm, no onset, or a policy an open-loop run does not have.
+
+use super::record::{PolicyOutcome, RunRecord, cell};
+
+/// The file's name in the batch folder.
+pub const RUNS_CSV: &str = "runs.csv";
+
+/// The handover policies, in the order of a run's outcomes.
+const POLICIES: [&str; 3] = ["monitor", "never", "oracle"];
+
+/// The outcome columns of each policy.
+const POLICY_COLUMNS: [&str; 6] = [
+    "alarm_s",
+    "false_handover",
+    "human_from_s",
+    "collisions",
+    "hard_brakes",
+    "min_ttc_s",
+];
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| format!("{x}"))
+}
+
+fn policy_cells(o: Option<&PolicyOutcome>) -> [String; 6] {
+    match o {
+        None => Default::default(),
+        Some(o) => [
+            opt(o.alarm_s),
+            o.false_handover.to_string(),
+            opt(o.human_from_s),
+            o.collisions.to_string(),
+            o.hard_brakes.to_string(),
+            opt(o.min_ttc_s),
+        ],
+    }
+}
+
+/// The header of `runs.csv` with the swept `parameters`.
+pub fn header(parameters: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = ["scenario", "predictor", "handover_detector", "seed"]
+        .map(str::to_owned)
+        .to_vec();
+    h.extend(parameters.iter().cloned());
+    h.extend(
+        [
+            "detector",
+            "is_handover_detector",
+            "threshold",
+            "alarm_s",
+            "delay_s",
+            "false_alarm",
+            "onset_s",
+            "listen_from_s",
+            "duration_s",
+            "open_loop",
+        ]
+        .map(str::to_owned),
+    );
+    for p in POLICIES {
+        h.extend(POLICY_COLUMNS.iter().map(|c| format!("{p}_{c}")));
+    }
+    h
+}
+
+/// The text of `runs.csv` for `records`, whose swept parameters are `parameters`.
+///
+/// # Errors
+/// Only if the CSV writer fails, which it does not in memory.
+pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<Vec<u8>> {
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    csv.write_record(header(parameters))?;
+    for r in records {
+        let mut run: Vec<String> = vec![
+            r.scenario.clone(),
+            r.predictor_label.clone(),
+            r.handover_detector.clone(),
+            r.seed.to_string(),
+        ];
+        run.extend(
+            parameters
+                .iter()
+                .map(|p| r.parameters.get(p).map(cell).unwrap_or_default()),
+        );
+        let exposure = [
+            opt(r.onset_s),
+            format!("{}", r.listen_from_s),
+            format!("{}", r.duration_s),
+            r.open_loop.to_string(),
+        ];
+        let policies: Vec<String> = POLICIES
+            .iter()
+            .flat_map(|p| policy_cells(r.outcomes.iter().find(|o| o.handover == *p)))
+            .collect();
+        for d in &r.detectors {
+            let detector = [
+                d.detector.clone(),
+                (d.detector == r.handover_detector).to_string(),
+                format!("{}", d.threshold),
+                opt(d.alarm_s),
+                opt(d.delay_s),
+                d.false_alarm.to_string(),
+            ];
+            csv.write_record(
+                run.iter()
+                    .chain(&detector)
+                    .chain(&exposure)
+                    .chain(&policies),
+            )?;
+        }
+    }
+    Ok(csv.into_inner().map_err(|e| e.into_error())?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::record::DetectorVerdict;
+
+    fn record() -> RunRecord {
+        let verdict = |detector: &str, alarm_s: Option<f64>| DetectorVerdict {
+            detector: detector.to_owned(),
+            threshold: 12.5,
+            alarm_s,
+            delay_s: alarm_s.map(|a| a - 40.0),
+            false_alarm: false,
+        };
+        let policy = |handover: &str, collisions| PolicyOutcome {
+            handover: handover.to_owned(),
+            collisions,
+            hard_brakes: 1,
+            min_ttc_s: Some(2.5),
+            alarm_s: (handover != "never").then_some(41.0),
+            alarm_minus_onset_s: None,
+            false_handover: false,
+            human_from_s: (handover != "never").then_some(43.5),
+        };
+        RunRecord {
+            scenario: "straight-deceptive".to_owned(),
+            predictor_label: "cv".to_owned(),
+            handover_detector: "mix".to_owned(),
+            seed: 3,
+            onset_s: Some(40.0),
+            duration_s: 90.0,
+            listen_from_s: 10.0,
+            open_loop: false,
+            parameters: [("takeover_s".to_owned(), serde_json::json!(2.5))].into(),
+            detectors: vec![verdict("mix", Some(41.0)), verdict("single", None)],
+            outcomes: vec![
+                policy("monitor", 0),
+                policy("never", 1),
+                policy("oracle", 0),
+            ],
+        }
+    }
+
+    #[test]
+    fn one_row_per_run_and_detector_with_every_column_filled_as_pandas_reads_it() {
+        let params = vec!["takeover_s".to_owned()];
+        let text = String::from_utf8(runs_csv(&params, &[record()]).unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3);
+        let header: Vec<&str> = lines[0].split(',').collect();
+        assert_eq!(header.len(), 4 + 1 + 10 + 18);
+        assert_eq!(
+            &header[..6],
+            [
+                "scenario",
+                "predictor",
+                "handover_detector",
+                "seed",
+                "takeover_s",
+                "detector"
+            ]
+        );
+        assert_eq!(
+            lines[1],
+            "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,\
+             41,false,43.5,0,1,2.5,,false,,1,1,2.5,41,false,43.5,0,1,2.5"
+        );
+        assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
+    }
+
+    #[test]
+    fn an_open_loop_run_leaves_the_policy_columns_empty() {
+        let r = RunRecord {
+            open_loop: true,
+            outcomes: Vec::new(),
+            parameters: Default::default(),
+            ..record()
+        };
+        let text = String::from_utf8(runs_csv(&[], &[r]).unwrap()).unwrap();
+        let row = text.lines().nth(1).unwrap();
+        assert!(row.ends_with(&",".repeat(18)), "{row}");
+        assert!(row.contains(",true,"), "{row}");
+    }
+}
