@@ -5,7 +5,7 @@
 //! Both are written through `serde_json::Value`, whose maps keep their keys in
 //! alphabetical order, so a file's layout does not depend on field order here.
 
-use detector::{DetectorKind, Gmm};
+use detector::DetectorKind;
 use scenarios::Scenario;
 use serde::Serialize;
 use sim::BackendKind;
@@ -23,27 +23,9 @@ pub const SCHEMA_VERSION: u32 = 3;
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";
 
-/// One mixture component.
-#[derive(Debug, Serialize)]
-pub struct Component {
-    /// Weight.
-    pub weight: f64,
-    /// Mean.
-    pub mean: f64,
-    /// Standard deviation.
-    pub sd: f64,
-}
-
-fn components(g: &Gmm) -> Vec<Component> {
-    g.components()
-        .iter()
-        .map(|c| Component {
-            weight: c.weight,
-            mean: c.gaussian.mean(),
-            sd: c.gaussian.sd(),
-        })
-        .collect()
-}
+/// One mixture component (weight, mean, standard deviation).
+pub use stack::preparation_file::ComponentRecord as Component;
+use stack::preparation_file::components;
 
 /// One calibrated detector.
 #[derive(Debug, Serialize)]

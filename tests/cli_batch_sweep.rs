@@ -67,13 +67,16 @@ fn every_point_runs_with_its_values_and_the_tables_carry_them() {
     let post = |offset: &str| -> serde_json::Value {
         let f = out
             .join("calibrations")
-            .join(format!("deviations.0.offset_m={offset},takeover_s=1.0"))
+            .join(format!("deviations.0.offset_m={offset}"))
             .join("straight-deceptive/cv.json");
         serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(f).unwrap()).unwrap()
             ["post_values"]
             .clone()
     };
     assert_ne!(post("-0.3"), post("-0.7"));
+    // No calibration depends on the takeover time: its points share one.
+    let calibrations = std::fs::read_dir(out.join("calibrations")).unwrap().count();
+    assert_eq!(calibrations, 2, "one calibration per drift");
 
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     let header = summary.lines().next().unwrap();

@@ -74,6 +74,13 @@ fn at_point(root: PathBuf, spec: &BatchSpec, point: usize) -> PathBuf {
     }
 }
 
+/// The folder of the calibrations of sweep point `point` below `calibrations/`:
+/// its values but those a preparation does not depend on (empty without a
+/// sweep).
+fn calibration_folder(spec: &BatchSpec, point: usize) -> String {
+    spec.points[point].folder_without(&stack::preparation_file::NOT_PREPARED)
+}
+
 /// The folder of one run's files.
 fn run_dir(out: &Path, spec: &BatchSpec, scenario_names: &[String], k: &RunKey) -> PathBuf {
     at_point(out.join("runs"), spec, k.point)
@@ -174,11 +181,19 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         .build()?;
     let failed = Mutex::new(Vec::new());
     let finished = pool.install(|| -> anyhow::Result<usize> {
-        // One calibration per (point, scenario, predictor) that still has runs to do.
-        let mut groups: Vec<GroupId> = todo
-            .iter()
-            .map(|k| (k.point, k.scenario, k.predictor))
+        // One calibration per (point, scenario, predictor) that still has runs to
+        // do, points that differ only in what a preparation does not depend on
+        // sharing the first one's.
+        let mut first_alike: std::collections::HashMap<String, usize> = Default::default();
+        let calibration_point: Vec<usize> = (0..spec.points.len())
+            .map(|pt| {
+                *first_alike
+                    .entry(calibration_folder(spec, pt))
+                    .or_insert(pt)
+            })
             .collect();
+        let group_of = |k: &RunKey| (calibration_point[k.point], k.scenario, k.predictor);
+        let mut groups: Vec<GroupId> = todo.iter().map(group_of).collect();
         groups.sort_unstable();
         groups.dedup();
         let bar = progress(groups.len() as u64, "calibrating");
@@ -186,8 +201,12 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         // calibration) fails its own runs; the other groups go on. Groups another
         // process is calibrating are waited for last.
         let prepare_group = |(pt, s, p): GroupId, wait: bool| {
+            let root = out.join(calibrations::CALIBRATIONS);
             let path = calibrations::file(
-                &at_point(out.join(calibrations::CALIBRATIONS), spec, pt),
+                &match calibration_folder(spec, pt) {
+                    f if f.is_empty() => root,
+                    f => root.join(f),
+                },
                 &names[s],
                 &predictor_label(&spec.predictors[p]),
             );
@@ -206,7 +225,7 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
             .par_iter()
             .map(|&g| (g, prepare_group(g, false)))
             .collect();
-        let prepared: Vec<(GroupId, Result<Prepared, String>)> = first
+        let prepared: std::collections::BTreeMap<GroupId, Result<Prepared, String>> = first
             .into_par_iter()
             .map(|(g, r)| {
                 let r = match r {
@@ -226,11 +245,8 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         let count = todo
             .par_iter()
             .map(|k| {
-                let outcome = match prepared
-                    .iter()
-                    .find(|(g, _)| *g == (k.point, k.scenario, k.predictor))
-                {
-                    Some((_, Ok(prep))) => run_and_write(
+                let outcome = match prepared.get(&group_of(k)) {
+                    Some(Ok(prep)) => run_and_write(
                         out,
                         spec,
                         &names,
@@ -239,7 +255,7 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
                         k,
                         record,
                     ),
-                    Some((_, Err(why))) => Err(anyhow::anyhow!("{why}")),
+                    Some(Err(why)) => Err(anyhow::anyhow!("{why}")),
                     None => Err(anyhow::anyhow!("no calibration was prepared for this run")),
                 };
                 bar.inc(1);
@@ -344,10 +360,14 @@ fn run_and_write(
     record: bool,
 ) -> anyhow::Result<()> {
     let seeded = scenario.clone().with_seed(k.seed);
-    let experiment = ExperimentConfig {
-        handover: spec.handover[k.handover],
-        ..prepared.experiment.clone()
-    };
+    let config = spec.config(k.point, k.predictor, k.handover)?;
+    // The preparation may come from a point with another takeover time.
+    let experiment = ExperimentConfig::standard(
+        spec.handover[k.handover],
+        config.options().takeover_s,
+        prepared.experiment.perturbation_limits,
+        prepared.experiment.settle_s,
+    );
     let dir = run_dir(out, spec, names, k);
     let destination = record
         .then(|| crate::recording::file(dir.join(RECORDING)))
@@ -360,7 +380,6 @@ fn run_and_write(
         run_one(&AllBackends, prepared, &experiment, &seeded, recorder)
     })?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let config = spec.config(k.point, k.predictor, k.handover)?;
     let parameters = spec.points[k.point]
         .values
         .iter()

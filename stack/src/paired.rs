@@ -5,6 +5,7 @@
 //! oracle's benefit the monitor recovers.
 
 use rand::{Rng, SeedableRng};
+use rand_distr::Binomial as BinomialDraw;
 use rand_pcg::Pcg64;
 use serde::Serialize;
 use statrs::distribution::{Binomial, DiscreteCDF};
@@ -77,21 +78,29 @@ pub fn paired_outcomes(runs: &[Paired], seed: u64) -> PairedOutcomes {
 fn difference(runs: &[Paired], a: usize, b: usize, rng: &mut Pcg64) -> PairedDifference {
     let only = |x: usize, y: usize| runs.iter().filter(|r| r[x] && !r[y]).count() as u64;
     let (only_a, only_b) = (only(a, b), only(b, a));
-    let n = runs.len();
-    let diff_of = |sample: &mut dyn Iterator<Item = &Paired>| {
-        let (mut d, mut k) = (0.0, 0.0);
-        for r in sample {
-            d += f64::from(u8::from(r[a])) - f64::from(u8::from(r[b]));
-            k += 1.0;
-        }
-        if k > 0.0 { d / k } else { 0.0 }
-    };
-    let difference = diff_of(&mut runs.iter());
+    let n = runs.len() as u64;
+    let share = |k_a: u64, k_b: u64| (k_a as f64 - k_b as f64) / n as f64;
+    let difference = if n > 0 { share(only_a, only_b) } else { 0.0 };
     let ci95 = if n == 0 {
         (f64::NAN, f64::NAN)
     } else {
+        // A resample of the runs counts `only_a`, `only_b` and the other runs
+        // multinomially: drawn as two binomials, in time independent of `n`.
+        let (p_a, p_b) = (only_a as f64 / n as f64, only_b as f64 / n as f64);
+        let b_given_not_a = if p_a < 1.0 {
+            (p_b / (1.0 - p_a)).min(1.0)
+        } else {
+            0.0
+        };
+        let draw = |rng: &mut Pcg64, trials: u64, p: f64| {
+            BinomialDraw::new(trials, p).map_or(0, |d| rng.sample(d))
+        };
         let mut draws: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
-            .map(|_| diff_of(&mut (0..n).map(|_| &runs[rng.random_range(0..n)])))
+            .map(|_| {
+                let k_a = draw(rng, n, p_a);
+                let k_b = draw(rng, n - k_a, b_given_not_a);
+                share(k_a, k_b)
+            })
             .collect();
         draws.sort_by(f64::total_cmp);
         let at = |q: f64| draws[((q * (draws.len() - 1) as f64).round()) as usize];
@@ -140,5 +149,30 @@ mod tests {
         let none = paired_outcomes(&[[false; 3]; 5], 1);
         assert_eq!(none.monitor_vs_none.p_value, 1.0);
         assert_eq!(none.share_of_oracle_benefit, None);
+    }
+
+    #[test]
+    fn the_bootstrap_interval_has_the_spread_of_resampled_runs() {
+        // 200 runs, 30 with a collision only under the monitor, 10 only under
+        // none: the difference 0.1 has the standard error
+        // sqrt((0.15 + 0.05 - 0.1²) / 200) = 0.0308, so the 95 % interval is
+        // about 0.1 ± 0.060.
+        let mut runs = vec![[false; 3]; 200];
+        for r in runs.iter_mut().take(30) {
+            r[0] = true;
+        }
+        for r in runs.iter_mut().skip(30).take(10) {
+            r[1] = true;
+        }
+        let d = paired_outcomes(&runs, 7).monitor_vs_none;
+        assert!((d.difference - 0.1).abs() < 1e-12);
+        let (lo, hi) = d.ci95;
+        assert!(
+            (lo - 0.040).abs() < 0.012 && (hi - 0.160).abs() < 0.012,
+            "{lo} {hi}"
+        );
+        // Every run discordant one way: no spread.
+        let all = paired_outcomes(&[[true, false, false]; 50], 7).monitor_vs_none;
+        assert_eq!(all.ci95, (1.0, 1.0));
     }
 }

@@ -86,11 +86,21 @@ pub struct PreparationFile {
     pub post_values: Vec<f64>,
 }
 
+/// The run settings a preparation does not depend on: the takeover time (the
+/// calibration's closed loops never hand over) and the handover detector (every
+/// detector is calibrated). Runs that differ only in these share a preparation.
+pub const NOT_PREPARED: [&str; 2] = ["takeover_s", "handover"];
+
 /// The key of the preparation of `scenario` under `config`: a hash of the
 /// program, the scenario (its seed aside), the predictor with its model file's
-/// bytes and every setting.
+/// bytes and every setting but those of [`NOT_PREPARED`].
 pub fn key(config: &RunConfig, scenario: &Scenario) -> String {
-    let o = config.options();
+    let defaults = crate::config::RunOptions::default();
+    let o = crate::config::RunOptions {
+        takeover_s: defaults.takeover_s,
+        handover: defaults.handover,
+        ..config.options().clone()
+    };
     system_cache::key(&[
         "preparation",
         &format!("{:?}", scenario.clone().with_seed(0)),
@@ -99,7 +109,8 @@ pub fn key(config: &RunConfig, scenario: &Scenario) -> String {
     ])
 }
 
-fn components(g: &Gmm) -> Vec<ComponentRecord> {
+/// The components of `g`, as written.
+pub fn components(g: &Gmm) -> Vec<ComponentRecord> {
     g.components()
         .iter()
         .map(|c| ComponentRecord {

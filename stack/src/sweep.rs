@@ -14,7 +14,9 @@
 //! A scenario path is dotted, with array positions as numbers (from 0); it may
 //! name a field a scenario does not set (it is then added, as if written in its
 //! file), and the scenario is validated again with the value in place, so a bad
-//! value is refused with the scenario, the path and the value. Parameters are
+//! value is refused with the scenario, the path and the value. Paths joined by
+//! `+` take the same values together (`"deviations.0.time_s+ood.onset_s"` moves a
+//! deviation and the onset it marks). Parameters are
 //! ordered by name; the points are their product, the last parameter varying
 //! fastest.
 
@@ -54,11 +56,18 @@ pub fn value_text(v: &toml::Value) -> String {
 }
 
 impl Point {
-    /// The folder of this point's runs and calibrations (`name=value,…`; empty for
-    /// the single point of a batch without a sweep).
+    /// The folder of this point's runs (`name=value,…`; empty for the single
+    /// point of a batch without a sweep).
     pub fn folder(&self) -> String {
+        self.folder_without(&[])
+    }
+
+    /// [`folder`](Self::folder) without the parameters named in `left_out` (the
+    /// folder of a point's calibrations leaves out what they do not depend on).
+    pub fn folder_without(&self, left_out: &[&str]) -> String {
         self.values
             .iter()
+            .filter(|(k, _)| !left_out.contains(&k.as_str()))
             .map(|(k, v)| format!("{k}={}", value_text(v)).replace(['/', '\\'], "_"))
             .collect::<Vec<_>>()
             .join(",")
@@ -84,7 +93,9 @@ impl Point {
         let mut changed = false;
         for ((name, value), p) in self.values.iter().zip(params) {
             if p.scenario {
-                set_path(&mut table, name, value.clone())?;
+                for path in name.split('+') {
+                    set_path(&mut table, path, value.clone())?;
+                }
                 changed = true;
             }
         }
@@ -221,8 +232,14 @@ pub fn parameters(sweep: &toml::Table, run_keys: &[&str]) -> anyhow::Result<Vec<
                 bail!("`scenario` holds scenario fields by path: write it as [sweep.scenario]");
             };
             for (path, raw) in fields {
-                if path.is_empty() || path.split('.').any(str::is_empty) {
-                    bail!("`scenario.{path}` is not a path (parts joined by dots)");
+                if path
+                    .split('+')
+                    .any(|p| p.is_empty() || p.split('.').any(str::is_empty))
+                {
+                    bail!(
+                        "`scenario.{path}` is not a path (parts joined by dots, several \
+                         paths that take the same values joined by +)"
+                    );
                 }
                 out.push(Parameter {
                     name: path.clone(),
@@ -402,6 +419,24 @@ mod tests {
         assert_eq!(out["deviations"][0]["offset_m"].as_float(), Some(-1.5));
         assert_eq!(out["deviations"][0]["time_s"].as_float(), Some(40.0));
         assert_eq!(out["perception"]["correlation_s"].as_float(), Some(0.7));
+        let linked = Parameter {
+            name: "deviations.0.time_s+ood.onset_s".into(),
+            scenario: true,
+            values: vec![],
+        };
+        let moved = Point {
+            values: vec![(linked.name.clone(), toml::Value::Float(55.0))],
+        };
+        let out: toml::Table = moved
+            .apply_scenario(
+                std::slice::from_ref(&linked),
+                "[ood]\nonset_s = 40.0\n[[deviations]]\ntime_s = 40.0\n",
+            )
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(out["deviations"][0]["time_s"].as_float(), Some(55.0));
+        assert_eq!(out["ood"]["onset_s"].as_float(), Some(55.0));
         let far = Point {
             values: vec![("deviations.3.offset_m".into(), toml::Value::Float(1.0))],
         };
