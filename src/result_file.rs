@@ -17,8 +17,10 @@ use stack::{RunConfig, RunOptions};
 /// The version of the layout of `result.json` and `summary.json`; raised when a
 /// field is added, changes meaning or goes (2: `result.json` records the run's
 /// settings; 3: thresholds are system-level, each detector records its
-/// per-stream threshold and its system calibration).
-pub const SCHEMA_VERSION: u32 = 3;
+/// per-stream threshold and its system calibration; 4: a batch's runs name their
+/// group's calibration file, `calibration_file`, instead of repeating it, and
+/// record the swept `parameters`).
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";
@@ -85,8 +87,15 @@ pub struct ResultFile<'a> {
     /// The values of a batch's swept parameters at this run's point.
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub parameters: std::collections::BTreeMap<String, serde_json::Value>,
-    /// The calibration.
-    pub calibration: CalibrationRecord,
+    /// The calibration (of a single run; a batch's runs name their group's file
+    /// instead).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<CalibrationRecord>,
+    /// In a batch: the group's calibration file, relative to the batch folder
+    /// (`stack::preparation_file`'s layout: mixtures, pools, every detector's
+    /// thresholds and system-level calibration).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration_file: Option<String>,
     /// Every setting of the run, as a batch file would give it.
     pub settings: &'a RunOptions,
 }
@@ -102,7 +111,8 @@ impl<'a> ResultFile<'a> {
             predictor_label: None,
             duration_s: None,
             parameters: Default::default(),
-            calibration: CalibrationRecord {
+            calibration_file: None,
+            calibration: Some(CalibrationRecord {
                 pre_source: cal.sources.0.clone(),
                 post_source: cal.sources.1.clone(),
                 pre_pool: cal.calibration.pool_sizes.0,
@@ -122,7 +132,7 @@ impl<'a> ResultFile<'a> {
                         system: d.system.clone(),
                     })
                     .collect(),
-            },
+            }),
             settings: config.options(),
         }
     }

@@ -62,6 +62,14 @@ fn every_point_runs_with_its_values_and_the_tables_carry_them() {
     assert_eq!(result["settings"]["takeover_s"], 4.0);
     assert_eq!(result["parameters"]["takeover_s"], 4.0);
     assert_eq!(result["parameters"]["deviations.0.offset_m"], -0.7);
+    // The run names its group's calibration instead of repeating it.
+    let calibration = result["calibration_file"].as_str().unwrap();
+    assert_eq!(
+        calibration,
+        "calibrations/deviations.0.offset_m=-0.7/straight-deceptive/cv.json"
+    );
+    assert!(out.join(calibration).is_file());
+    assert!(result.get("calibration").is_none());
 
     // The scenario's field reached the world: the post-change pools differ.
     let post = |offset: &str| -> serde_json::Value {

@@ -169,8 +169,10 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
     )?;
     let done = |k: &RunKey| run_dir(out, spec, &names, k).join(RESULT_FILE).is_file();
     let part = shard.map_or(0..keys.len(), |s| s.range(keys.len()));
+    // Looking for finished runs is one file-system lookup each: in parallel, as
+    // reading them back for the summary is (the order is kept).
     let todo: Vec<RunKey> = keys[part.clone()]
-        .iter()
+        .par_iter()
         .filter(|k| !done(k))
         .cloned()
         .collect();
@@ -385,7 +387,14 @@ fn run_and_write(
         .iter()
         .map(|(name, v)| Ok((name.clone(), serde_json::to_value(v)?)))
         .collect::<anyhow::Result<_>>()?;
+    let calibration_file = calibrations::file(
+        &Path::new(calibrations::CALIBRATIONS).join(calibration_folder(spec, k.point)),
+        &names[k.scenario],
+        &predictor_label(&spec.predictors[k.predictor]),
+    );
     let file = ResultFile {
+        calibration: None,
+        calibration_file: Some(calibration_file.display().to_string()),
         predictor_label: Some(predictor_label(&spec.predictors[k.predictor])),
         duration_s: Some(seeded.duration_s()),
         parameters,
