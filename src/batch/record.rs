@@ -1,48 +1,16 @@
 //! What the summaries read of a run's `result.json`: the fields they need, typed
-//! (the rest of the file is skipped), read in parallel.
+//! with the stack's own result types (the rest of the file is skipped), read in
+//! parallel.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use detector::DetectorKind;
 use rayon::prelude::*;
 use serde::Deserialize;
-
-/// One detector's verdict in a run.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct DetectorVerdict {
-    /// The detector.
-    pub detector: String,
-    /// Its threshold.
-    pub threshold: f64,
-    /// Its first alarm.
-    pub alarm_s: Option<f64>,
-    /// Alarm minus onset.
-    pub delay_s: Option<f64>,
-    /// Whether the alarm came during in-distribution driving.
-    pub false_alarm: bool,
-}
-
-/// One handover policy's outcome in a run.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct PolicyOutcome {
-    /// `monitor`, `never` or `oracle`.
-    pub handover: String,
-    /// Contacts of the ego.
-    pub collisions: u64,
-    /// Hard-braking episodes.
-    pub hard_brakes: u64,
-    /// Smallest time-to-collision.
-    pub min_ttc_s: Option<f64>,
-    /// The handover's alarm.
-    pub alarm_s: Option<f64>,
-    /// Alarm minus onset.
-    pub alarm_minus_onset_s: Option<f64>,
-    /// Whether the handover came during in-distribution driving.
-    pub false_handover: bool,
-    /// When the human took control.
-    pub human_from_s: Option<f64>,
-}
+use stack::closed_loop::Outcome;
+use stack::experiment::DetectorResult;
 
 /// A run's `result.json`, as far as the summaries read it.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -53,7 +21,7 @@ pub struct RunRecord {
     #[serde(default)]
     pub predictor_label: String,
     /// The handover detector.
-    pub handover_detector: String,
+    pub handover_detector: DetectorKind,
     /// Seed.
     pub seed: u64,
     /// OOD onset.
@@ -71,9 +39,9 @@ pub struct RunRecord {
     #[serde(default)]
     pub parameters: BTreeMap<String, serde_json::Value>,
     /// Each detector's verdict.
-    pub detectors: Vec<DetectorVerdict>,
+    pub detectors: Vec<DetectorResult>,
     /// Per policy, in the order monitor, never, oracle (empty open loop).
-    pub outcomes: Vec<PolicyOutcome>,
+    pub outcomes: Vec<Outcome>,
 }
 
 /// The finished runs among `dirs`, in their order (a folder without a

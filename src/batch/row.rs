@@ -39,9 +39,9 @@ impl Row {
 
     pub(super) fn of(v: &RunRecord) -> Self {
         let outcome = |i: usize| {
-            v.outcomes
-                .get(i)
-                .map_or((0, 0), |o| (o.collisions, o.hard_brakes))
+            v.outcomes.get(i).map_or((0, 0), |o| {
+                (u64::from(o.collisions), u64::from(o.hard_brakes))
+            })
         };
         let (alarm_s, delay_s, false_handover) = if v.open_loop {
             v.detectors
@@ -58,7 +58,7 @@ impl Row {
         Row {
             scenario: v.scenario.clone(),
             predictor: v.predictor_label.clone(),
-            handover: v.handover_detector.clone(),
+            handover: v.handover_detector.name().to_owned(),
             seed: v.seed,
             parameters: v.parameters.values().map(cell).collect(),
             onset_s: v.onset_s,

@@ -8,13 +8,12 @@
 //! handover and outcomes, repeated on each of the run's rows. Empty cells are
 //! missing values: no alarm, no onset, or a policy an open-loop run does not have.
 
-use super::record::{PolicyOutcome, RunRecord, cell};
+use stack::closed_loop::{Handover, Outcome};
+
+use super::record::{RunRecord, cell};
 
 /// The file's name in the batch folder.
 pub const RUNS_CSV: &str = "runs.csv";
-
-/// The handover policies, in the order of a run's outcomes.
-const POLICIES: [&str; 3] = ["monitor", "never", "oracle"];
 
 /// The outcome columns of each policy.
 const POLICY_COLUMNS: [&str; 6] = [
@@ -30,7 +29,7 @@ fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |x| format!("{x}"))
 }
 
-fn policy_cells(o: Option<&PolicyOutcome>) -> [String; 6] {
+fn policy_cells(o: Option<&Outcome>) -> [String; 6] {
     match o {
         None => Default::default(),
         Some(o) => [
@@ -65,7 +64,7 @@ pub fn header(parameters: &[String]) -> Vec<String> {
         ]
         .map(str::to_owned),
     );
-    for p in POLICIES {
+    for p in Handover::ALL {
         h.extend(POLICY_COLUMNS.iter().map(|c| format!("{p}_{c}")));
     }
     h
@@ -82,7 +81,7 @@ pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<
         let mut run: Vec<String> = vec![
             r.scenario.clone(),
             r.predictor_label.clone(),
-            r.handover_detector.clone(),
+            r.handover_detector.name().to_owned(),
             r.seed.to_string(),
         ];
         run.extend(
@@ -96,13 +95,13 @@ pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<
             format!("{}", r.duration_s),
             r.open_loop.to_string(),
         ];
-        let policies: Vec<String> = POLICIES
+        let policies: Vec<String> = Handover::ALL
             .iter()
             .flat_map(|p| policy_cells(r.outcomes.iter().find(|o| o.handover == *p)))
             .collect();
         for d in &r.detectors {
             let detector = [
-                d.detector.clone(),
+                d.detector.name().to_owned(),
                 (d.detector == r.handover_detector).to_string(),
                 format!("{}", d.threshold),
                 opt(d.alarm_s),
@@ -123,41 +122,50 @@ pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::batch::record::DetectorVerdict;
+    use detector::DetectorKind;
+    use stack::experiment::DetectorResult;
 
     fn record() -> RunRecord {
-        let verdict = |detector: &str, alarm_s: Option<f64>| DetectorVerdict {
-            detector: detector.to_owned(),
+        let verdict = |detector, alarm_s: Option<f64>| DetectorResult {
+            detector,
             threshold: 12.5,
             alarm_s,
             delay_s: alarm_s.map(|a| a - 40.0),
+            delay_frames: None,
             false_alarm: false,
         };
-        let policy = |handover: &str, collisions| PolicyOutcome {
-            handover: handover.to_owned(),
+        let policy = |handover: Handover, collisions| Outcome {
+            handover,
             collisions,
-            hard_brakes: 1,
+            first_collision_s: None,
             min_ttc_s: Some(2.5),
-            alarm_s: (handover != "never").then_some(41.0),
+            hard_brakes: 1,
+            max_decel_mps2: 3.0,
+            alarm_s: (handover != Handover::Never).then_some(41.0),
             alarm_minus_onset_s: None,
+            alarm_minus_onset_frames: None,
+            human_from_s: (handover != Handover::Never).then_some(43.5),
             false_handover: false,
-            human_from_s: (handover != "never").then_some(43.5),
+            duration_s: 90.0,
         };
         RunRecord {
             scenario: "straight-deceptive".to_owned(),
             predictor_label: "cv".to_owned(),
-            handover_detector: "mix".to_owned(),
+            handover_detector: DetectorKind::Mix,
             seed: 3,
             onset_s: Some(40.0),
             duration_s: 90.0,
             listen_from_s: 10.0,
             open_loop: false,
             parameters: [("takeover_s".to_owned(), serde_json::json!(2.5))].into(),
-            detectors: vec![verdict("mix", Some(41.0)), verdict("single", None)],
+            detectors: vec![
+                verdict(DetectorKind::Mix, Some(41.0)),
+                verdict(DetectorKind::Single, None),
+            ],
             outcomes: vec![
-                policy("monitor", 0),
-                policy("never", 1),
-                policy("oracle", 0),
+                policy(Handover::Monitor, 0),
+                policy(Handover::Never, 1),
+                policy(Handover::Oracle, 0),
             ],
         }
     }

@@ -3,7 +3,10 @@
 //!
 //! Besides `scenarios`, `seeds`, `predictors` and `handover`, the `[batch]` table
 //! takes every field of the stack's run configuration ([`RunOptions`]) under the
-//! same name, with the same defaults: what a run can set, a batch can.
+//! same name, with the same defaults: what a run can set, a batch can. A
+//! `[sweep]` table varies run settings and scenario fields over lists or ranges
+//! ([`crate::sweep`]); [`BatchSpec::config`] and [`BatchSpec::scenarios_at`] give
+//! each point's.
 
 use std::path::Path;
 

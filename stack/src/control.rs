@@ -1,10 +1,10 @@
 //! Who drives the ego, and when control goes to the human: the vocabulary shared
 //! by the closed loop and the recorders.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// When control goes to the human.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Handover {
     /// On the monitor's alarm.

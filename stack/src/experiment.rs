@@ -62,7 +62,7 @@ impl ExperimentConfig {
 }
 
 /// One detector's verdict in the monitored run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct DetectorResult {
     /// The detector.
     pub detector: DetectorKind,

@@ -1,12 +1,12 @@
 //! What a closed-loop run measured, and when an alarm counts as false.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::control::Handover;
 use scenarios::time::reached;
 
-/// What one closed-loop run measured.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// What one closed-loop run measured (read back from `result.json` too).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
     /// The handover policy.
     pub handover: Handover,
