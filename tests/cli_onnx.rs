@@ -112,3 +112,62 @@ fn bad_onnx_predictors_are_refused_by_name() {
     ]);
     assert!(error_report(&o).contains("only the learned models"));
 }
+
+#[test]
+fn the_quick_reproduction_runs_an_onnx_model_beside_constant_velocity() {
+    let dir = fresh_dir("onnx", "reproduce");
+    let model = dir.join("ridge.json");
+    let onnx = dir.join("ridge.onnx");
+    let (model_s, onnx_s) = (model.to_str().unwrap(), onnx.to_str().unwrap());
+    ok(&oodwatch(&[
+        "train",
+        "--predictor",
+        "ridge",
+        "--runs",
+        "1",
+        "--out",
+        model_s,
+    ]));
+    ok(&oodwatch(&[
+        "export",
+        "--predictor",
+        "ridge",
+        "--model",
+        model_s,
+        "--out",
+        onnx_s,
+    ]));
+    let out = dir.join("report");
+    let predictors = format!("cv,onnx:{onnx_s}");
+    ok(&oodwatch(&[
+        "reproduce",
+        "--quick",
+        "--predictors",
+        &predictors,
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let stacks = report["stacks"].as_array().unwrap();
+    let labels: Vec<String> = stacks
+        .iter()
+        .map(|s| {
+            format!(
+                "{}-{}",
+                s["backend"].as_str().unwrap(),
+                s["predictor"].as_str().unwrap()
+            )
+        })
+        .collect();
+    assert_eq!(labels, ["native-cv", "native-onnx"]);
+    let onnx_stack = &stacks[1];
+    assert_eq!(onnx_stack["table6"]["rows"].as_array().unwrap().len(), 3);
+    for m in onnx_stack["metrics"].as_array().unwrap() {
+        assert!(m["closed_loop"]["runs"].as_u64().unwrap() > 0, "{m:#}");
+    }
+    assert!(out.join("figures/fig9-native-onnx.png").is_file());
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("Predictors: cv, onnx."), "{md}");
+    assert!(md.contains("\n## native/onnx"), "{md}");
+}
