@@ -4,28 +4,12 @@
 
 mod common;
 
-use common::{FAST, error_report, fresh_dir, ok, oodwatch};
+use common::{FAST, error_report, fresh_dir, ok, oodwatch, stack_labels};
 
-/// The `clean` and `attacked` columns of `perturb`'s table, per metric.
-fn perturb_table(out: &str) -> Vec<(String, f64, f64)> {
-    out.lines()
-        .skip(2)
-        .map(|l| {
-            let f: Vec<&str> = l.split_whitespace().collect();
-            (
-                f[0].to_owned(),
-                f[1].parse().unwrap(),
-                f[2].parse().unwrap(),
-            )
-        })
-        .collect()
-}
-
-#[test]
-fn an_exported_ridge_model_gives_the_same_errors_through_onnx() {
-    let dir = fresh_dir("onnx", "export");
-    let model = dir.join("ridge.json");
-    let onnx = dir.join("ridge.onnx");
+/// Trains ridge on one run into `dir/ridge.json` and exports it to
+/// `dir/ridge.onnx`; returns both files and what `export` printed.
+fn ridge_as_onnx(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf, String) {
+    let (model, onnx) = (dir.join("ridge.json"), dir.join("ridge.onnx"));
     let (model_s, onnx_s) = (model.to_str().unwrap(), onnx.to_str().unwrap());
     ok(&oodwatch(&[
         "train",
@@ -45,6 +29,29 @@ fn an_exported_ridge_model_gives_the_same_errors_through_onnx() {
         "--out",
         onnx_s,
     ]));
+    (model, onnx, said)
+}
+
+/// The `clean` and `attacked` columns of `perturb`'s table, per metric.
+fn perturb_table(out: &str) -> Vec<(String, f64, f64)> {
+    out.lines()
+        .skip(2)
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (
+                f[0].to_owned(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn an_exported_ridge_model_gives_the_same_errors_through_onnx() {
+    let dir = fresh_dir("onnx", "export");
+    let (model, onnx, said) = ridge_as_onnx(&dir);
+    let (model_s, onnx_s) = (model.to_str().unwrap(), onnx.to_str().unwrap());
     assert!(said.contains("use it as --predictor onnx:"), "{said}");
     let perturb = |predictor: &str| {
         let out = ok(&oodwatch(&[
@@ -116,27 +123,8 @@ fn bad_onnx_predictors_are_refused_by_name() {
 #[test]
 fn the_quick_reproduction_runs_an_onnx_model_beside_constant_velocity() {
     let dir = fresh_dir("onnx", "reproduce");
-    let model = dir.join("ridge.json");
-    let onnx = dir.join("ridge.onnx");
-    let (model_s, onnx_s) = (model.to_str().unwrap(), onnx.to_str().unwrap());
-    ok(&oodwatch(&[
-        "train",
-        "--predictor",
-        "ridge",
-        "--runs",
-        "1",
-        "--out",
-        model_s,
-    ]));
-    ok(&oodwatch(&[
-        "export",
-        "--predictor",
-        "ridge",
-        "--model",
-        model_s,
-        "--out",
-        onnx_s,
-    ]));
+    let (_, onnx, _) = ridge_as_onnx(&dir);
+    let onnx_s = onnx.to_str().unwrap();
     let out = dir.join("report");
     let predictors = format!("cv,onnx:{onnx_s}");
     ok(&oodwatch(&[
@@ -150,16 +138,7 @@ fn the_quick_reproduction_runs_an_onnx_model_beside_constant_velocity() {
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
     let stacks = report["stacks"].as_array().unwrap();
-    let labels: Vec<String> = stacks
-        .iter()
-        .map(|s| {
-            format!(
-                "{}-{}",
-                s["backend"].as_str().unwrap(),
-                s["predictor"].as_str().unwrap()
-            )
-        })
-        .collect();
+    let labels = stack_labels(&report);
     assert_eq!(labels, ["native-cv", "native-onnx"]);
     let onnx_stack = &stacks[1];
     assert_eq!(onnx_stack["table6"]["rows"].as_array().unwrap().len(), 3);

@@ -6,7 +6,7 @@ use std::path::Path;
 use serde_json::Value;
 
 mod common;
-use common::{error_report, oodwatch};
+use common::{error_report, oodwatch, stack_labels};
 
 fn dir(name: &str) -> std::path::PathBuf {
     common::fresh_dir("cli_reproduce", name)
@@ -38,16 +38,7 @@ fn quick_reproduction_writes_every_table_figure_and_claim() {
         serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["quick"], true);
     let stacks = report["stacks"].as_array().unwrap();
-    let labels: Vec<String> = stacks
-        .iter()
-        .map(|s| {
-            format!(
-                "{}-{}",
-                s["backend"].as_str().unwrap(),
-                s["predictor"].as_str().unwrap()
-            )
-        })
-        .collect();
+    let labels = stack_labels(&report);
     assert_eq!(labels, ["native-cv", "native-ridge"]);
     assert!(out.join("models/native-ridge.json").is_file());
     let figures = out.join("figures");

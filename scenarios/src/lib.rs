@@ -68,7 +68,7 @@ mod validate_replay;
 
 pub use drivers::{DriverModel, DriverParams};
 pub use error::{Invalid, ScenarioError};
-pub use library::{BUILTINS, Builtin, builtin, resolve};
+pub use library::{BUILTINS, Builtin, ScenarioText, builtin, resolve, text_of};
 pub use perception::{Perception, ScoreAgainst};
 pub use scenario::{
     Arm, BackendOptions, Deviation, DeviationKind, EGO_ID, Ego, HighwayEnvId, HighwayEnvOptions,

@@ -61,19 +61,65 @@ pub fn builtin(name: &str) -> Result<&'static Builtin, ScenarioError> {
         })
 }
 
-/// A built-in name or a path to a `.toml` file: a name without a path separator
-/// or `.toml` suffix is looked up in the library, anything else is read as a file.
+/// A scenario's text before it is parsed: the TOML, its origin in error messages
+/// and the folder its relative file names are read from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioText {
+    /// The TOML text.
+    pub toml: String,
+    /// Where it came from (`builtin:NAME` or the file's path).
+    pub origin: String,
+    /// The folder of the file (empty for a built-in).
+    pub base: std::path::PathBuf,
+}
+
+impl ScenarioText {
+    /// Parses and validates it.
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str_in`].
+    pub fn load(&self) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str_in(&self.toml, &self.origin, &self.base)
+    }
+}
+
+/// The text of a built-in name or of a `.toml` file: a name without a path
+/// separator or `.toml` suffix is looked up in the library, anything else is read
+/// as a file.
 ///
 /// # Errors
-///
-/// As [`builtin`] or [`Scenario::from_path`].
-pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
+/// As [`builtin`], or [`ScenarioError::Io`] when the file cannot be read.
+pub fn text_of(name_or_path: &str) -> Result<ScenarioText, ScenarioError> {
     let looks_like_path = name_or_path.contains(std::path::MAIN_SEPARATOR)
         || name_or_path.contains('/')
         || name_or_path.ends_with(".toml");
     if looks_like_path {
-        Scenario::from_path(std::path::Path::new(name_or_path))
+        let path = std::path::Path::new(name_or_path);
+        let toml = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Ok(ScenarioText {
+            toml,
+            origin: path.display().to_string(),
+            base: path.parent().unwrap_or(std::path::Path::new("")).to_owned(),
+        })
     } else {
-        builtin(name_or_path)?.load()
+        let b = builtin(name_or_path)?;
+        Ok(ScenarioText {
+            toml: b.toml.to_owned(),
+            origin: format!("builtin:{}", b.name),
+            base: Default::default(),
+        })
     }
+}
+
+/// A built-in name or a path to a `.toml` file, parsed and validated (see
+/// [`text_of`]).
+///
+/// # Errors
+///
+/// As [`text_of`] or [`ScenarioText::load`].
+pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
+    text_of(name_or_path)?.load()
 }

@@ -36,12 +36,6 @@ const HEARTBEAT: Duration = Duration::from_secs(2);
 /// How often a waiting process looks again.
 const POLL: Duration = Duration::from_millis(200);
 
-/// The calibration file of a group in `root` (the batch's [`CALIBRATIONS`]
-/// folder, or its sweep point's folder there).
-pub fn file(root: &Path, scenario: &str, predictor: &str) -> PathBuf {
-    root.join(scenario).join(format!("{predictor}.json"))
-}
-
 /// The preparation of a group, when it is ready or being made elsewhere.
 pub enum Group {
     /// Read, or prepared here.
@@ -166,10 +160,7 @@ impl Lock {
                         since = Duration::ZERO;
                         // A missed touch only risks another process taking over,
                         // which computes the same bytes.
-                        let _ = std::fs::File::options()
-                            .write(true)
-                            .open(&self.path)
-                            .and_then(|f| f.set_modified(SystemTime::now()));
+                        let _ = touch(&self.path, SystemTime::now());
                     }
                 }
             });
@@ -178,6 +169,14 @@ impl Lock {
             out
         })
     }
+}
+
+/// Sets the modification time of the file at `path`.
+fn touch(path: &Path, at: SystemTime) -> std::io::Result<()> {
+    std::fs::File::options()
+        .write(true)
+        .open(path)?
+        .set_modified(at)
 }
 
 impl Drop for Lock {
@@ -222,12 +221,7 @@ mod tests {
         std::fs::write(&elsewhere, "another-host 1\n").unwrap();
         assert!(!is_stale(&elsewhere), "freshly touched on another host");
         let old = SystemTime::now() - STALE_AFTER - Duration::from_secs(1);
-        std::fs::File::options()
-            .write(true)
-            .open(&elsewhere)
-            .unwrap()
-            .set_modified(old)
-            .unwrap();
+        touch(&elsewhere, old).unwrap();
         assert!(is_stale(&elsewhere));
         assert!(!is_stale(&d.join("missing.lock")));
         std::fs::remove_dir_all(&d).unwrap();
@@ -239,12 +233,7 @@ mod tests {
         let path = d.join("g.json.lock");
         let held = Lock::take(&path).unwrap().unwrap();
         let old = SystemTime::now() - Duration::from_secs(3600);
-        std::fs::File::options()
-            .write(true)
-            .open(&path)
-            .unwrap()
-            .set_modified(old)
-            .unwrap();
+        touch(&path, old).unwrap();
         held.while_held(|| std::thread::sleep(HEARTBEAT + 4 * POLL));
         let touched = std::fs::metadata(&path).unwrap().modified().unwrap();
         assert!(touched > old + Duration::from_secs(3000));

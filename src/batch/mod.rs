@@ -66,11 +66,12 @@ pub struct BatchReport {
     pub summary_error: Option<String>,
 }
 
-/// `root`, then the folder of sweep point `point` (none without a sweep).
-fn at_point(root: PathBuf, spec: &BatchSpec, point: usize) -> PathBuf {
-    match spec.points[point].folder() {
-        f if f.is_empty() => root,
-        f => root.join(f),
+/// `root`, then `folder` unless it is empty (a point's folder without a sweep).
+fn below(root: PathBuf, folder: String) -> PathBuf {
+    if folder.is_empty() {
+        root
+    } else {
+        root.join(folder)
     }
 }
 
@@ -81,9 +82,30 @@ fn calibration_folder(spec: &BatchSpec, point: usize) -> String {
     spec.points[point].folder_without(&stack::preparation_file::NOT_PREPARED)
 }
 
+/// The calibration file of the group of `point`, `scenario` and `predictor`,
+/// relative to the batch folder:
+/// `calibrations/[<point>/]<scenario>/<predictor>.json`.
+fn calibration_file(
+    spec: &BatchSpec,
+    scenario_names: &[String],
+    point: usize,
+    scenario: usize,
+    predictor: usize,
+) -> PathBuf {
+    below(
+        PathBuf::from(calibrations::CALIBRATIONS),
+        calibration_folder(spec, point),
+    )
+    .join(&scenario_names[scenario])
+    .join(format!(
+        "{}.json",
+        predictor_label(&spec.predictors[predictor])
+    ))
+}
+
 /// The folder of one run's files.
 fn run_dir(out: &Path, spec: &BatchSpec, scenario_names: &[String], k: &RunKey) -> PathBuf {
-    at_point(out.join("runs"), spec, k.point)
+    below(out.join("runs"), spec.points[k.point].folder())
         .join(&scenario_names[k.scenario])
         .join(predictor_label(&spec.predictors[k.predictor]))
         .join(spec.handover[k.handover].name())
@@ -203,15 +225,7 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         // calibration) fails its own runs; the other groups go on. Groups another
         // process is calibrating are waited for last.
         let prepare_group = |(pt, s, p): GroupId, wait: bool| {
-            let root = out.join(calibrations::CALIBRATIONS);
-            let path = calibrations::file(
-                &match calibration_folder(spec, pt) {
-                    f if f.is_empty() => root,
-                    f => root.join(f),
-                },
-                &names[s],
-                &predictor_label(&spec.predictors[p]),
-            );
+            let path = out.join(calibration_file(spec, &names, pt, s, p));
             spec.config(pt, p, 0)
                 .and_then(|config| calibrations::group(&path, &config, &set_of(pt)[s], wait))
                 .with_context(|| {
@@ -387,14 +401,10 @@ fn run_and_write(
         .iter()
         .map(|(name, v)| Ok((name.clone(), serde_json::to_value(v)?)))
         .collect::<anyhow::Result<_>>()?;
-    let calibration_file = calibrations::file(
-        &Path::new(calibrations::CALIBRATIONS).join(calibration_folder(spec, k.point)),
-        &names[k.scenario],
-        &predictor_label(&spec.predictors[k.predictor]),
-    );
+    let calibration = calibration_file(spec, names, k.point, k.scenario, k.predictor);
     let file = ResultFile {
         calibration: None,
-        calibration_file: Some(calibration_file.display().to_string()),
+        calibration_file: Some(calibration.display().to_string()),
         predictor_label: Some(predictor_label(&spec.predictors[k.predictor])),
         duration_s: Some(seeded.duration_s()),
         parameters,

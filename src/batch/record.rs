@@ -77,3 +77,8 @@ pub fn cell(v: &serde_json::Value) -> String {
         other => other.to_string(),
     }
 }
+
+/// An optional number as a CSV cell: empty when missing.
+pub fn optional_cell(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| format!("{x}"))
+}

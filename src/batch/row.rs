@@ -71,3 +71,20 @@ impl Row {
         }
     }
 }
+
+/// The delays of the handovers of `rows` that came at or after the onset,
+/// sorted.
+pub(super) fn sorted_delays<'a>(rows: impl IntoIterator<Item = &'a Row>) -> Vec<f64> {
+    let mut delays: Vec<f64> = rows
+        .into_iter()
+        .filter(|r| !r.false_handover)
+        .filter_map(|r| r.delay_s)
+        .collect();
+    delays.sort_by(f64::total_cmp);
+    delays
+}
+
+/// The `q` quantile of `sorted` (the nearest rank), none when it is empty.
+pub(super) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    (!sorted.is_empty()).then(|| sorted[((sorted.len() - 1) as f64 * q).round() as usize])
+}

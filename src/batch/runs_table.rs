@@ -10,7 +10,7 @@
 
 use stack::closed_loop::{Handover, Outcome};
 
-use super::record::{RunRecord, cell};
+use super::record::{RunRecord, cell, optional_cell};
 
 /// The file's name in the batch folder.
 pub const RUNS_CSV: &str = "runs.csv";
@@ -25,20 +25,16 @@ const POLICY_COLUMNS: [&str; 6] = [
     "min_ttc_s",
 ];
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |x| format!("{x}"))
-}
-
 fn policy_cells(o: Option<&Outcome>) -> [String; 6] {
     match o {
         None => Default::default(),
         Some(o) => [
-            opt(o.alarm_s),
+            optional_cell(o.alarm_s),
             o.false_handover.to_string(),
-            opt(o.human_from_s),
+            optional_cell(o.human_from_s),
             o.collisions.to_string(),
             o.hard_brakes.to_string(),
-            opt(o.min_ttc_s),
+            optional_cell(o.min_ttc_s),
         ],
     }
 }
@@ -90,7 +86,7 @@ pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<
                 .map(|p| r.parameters.get(p).map(cell).unwrap_or_default()),
         );
         let exposure = [
-            opt(r.onset_s),
+            optional_cell(r.onset_s),
             format!("{}", r.listen_from_s),
             format!("{}", r.duration_s),
             r.open_loop.to_string(),
@@ -104,8 +100,8 @@ pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<
                 d.detector.name().to_owned(),
                 (d.detector == r.handover_detector).to_string(),
                 format!("{}", d.threshold),
-                opt(d.alarm_s),
-                opt(d.delay_s),
+                optional_cell(d.alarm_s),
+                optional_cell(d.delay_s),
                 d.false_alarm.to_string(),
             ];
             csv.write_record(

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use stack::system_calibration::MeasuredRate;
 
 use super::atomic::write_atomic;
-use super::record::read_all;
-use super::row::Row;
+use super::record::{optional_cell, read_all};
+use super::row::{Row, quantile, sorted_delays};
 
 /// The columns of `summary.csv`.
 const CSV_HEADER: [&str; 14] = [
@@ -87,14 +87,6 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
     md
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |x| format!("{x}"))
-}
-
-fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
-    (!sorted.is_empty()).then(|| sorted[((sorted.len() - 1) as f64 * q).round() as usize])
-}
-
 /// The text of `summary.csv`: one row per run, the swept `parameters` (if any)
 /// after the seed, fields quoted where they hold a comma or a quote.
 fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
@@ -116,9 +108,9 @@ fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
         };
         let (seed, onset, alarm, delay) = (
             r.seed.to_string(),
-            opt(r.onset_s),
-            opt(r.alarm_s),
-            opt(r.delay_s),
+            optional_cell(r.onset_s),
+            optional_cell(r.alarm_s),
+            optional_cell(r.delay_s),
         );
         let key = [r.scenario.as_str(), &r.predictor, &r.handover, &seed];
         let fields = [
@@ -186,12 +178,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
         if sweep {
             md.push_str(&format!("| {} ", point_cell(parameters, values)));
         }
-        let mut delays: Vec<f64> = rs
-            .iter()
-            .filter(|r| !r.false_handover)
-            .filter_map(|r| r.delay_s)
-            .collect();
-        delays.sort_by(f64::total_cmp);
+        let delays = sorted_delays(rs.iter().copied());
         // Exposure: in-distribution listening time, from the settling time to
         // the onset (or the end), or to a false handover, which ends listening.
         let id_hours: f64 = rs.iter().map(|r| r.listening_hours()).sum();

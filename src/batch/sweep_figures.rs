@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::plots::{self, SweepFigure, SweepSeries};
 
-use super::row::Row;
+use super::row::{Row, quantile, sorted_delays};
 
 /// The figure of parameter `j` (of `parameters`) from `rows`, whose values of
 /// it are taken in order of first appearance.
@@ -54,14 +54,8 @@ fn figure(parameters: &[String], j: usize, rows: &[Row]) -> SweepFigure {
             let delay = at
                 .iter()
                 .map(|rs| {
-                    let mut d: Vec<f64> = rs
-                        .iter()
-                        .filter(|r| !r.false_handover)
-                        .filter_map(|r| r.delay_s)
-                        .collect();
-                    d.sort_by(f64::total_cmp);
-                    let q = |p: f64| d[((d.len() - 1) as f64 * p).round() as usize];
-                    (!d.is_empty()).then(|| (q(0.1), q(0.5), q(0.9)))
+                    let d = sorted_delays(rs.iter().copied());
+                    Some((quantile(&d, 0.1)?, quantile(&d, 0.5)?, quantile(&d, 0.9)?))
                 })
                 .collect();
             let false_per_hour = at

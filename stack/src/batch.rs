@@ -287,13 +287,14 @@ impl BatchSpec {
                 if !sweeps_scenarios {
                     return scenarios::resolve(s).with_context(|| format!("batch scenario `{s}`"));
                 }
-                let (text, origin, base) = sweep::scenario_text(s)?;
-                let changed = pt.apply_scenario(&self.sweep, &text).with_context(|| {
-                    format!("batch scenario `{s}` at the sweep point {}", pt.folder())
-                })?;
-                Scenario::from_toml_str_in(&changed, &origin, &base).with_context(|| {
-                    format!("batch scenario `{s}` at the sweep point {}", pt.folder())
-                })
+                let text = scenarios::text_of(s)?;
+                let within = || format!("batch scenario `{s}` at the sweep point {}", pt.folder());
+                let toml = pt
+                    .apply_scenario(&self.sweep, &text.toml)
+                    .with_context(within)?;
+                scenarios::ScenarioText { toml, ..text }
+                    .load()
+                    .with_context(within)
             })
             .collect()
     }

@@ -20,8 +20,6 @@
 //! ordered by name; the points are their product, the last parameter varying
 //! fastest.
 
-use std::path::Path;
-
 use anyhow::{Context, bail};
 use serde::{Deserialize, Serialize};
 
@@ -307,31 +305,6 @@ pub fn points(params: &[Parameter]) -> Vec<Point> {
             .collect();
     }
     points
-}
-
-/// A scenario's TOML text, its origin for error messages and the folder its
-/// relative files are read from: a built-in's, or a file's.
-///
-/// # Errors
-/// An unknown built-in or an unreadable file.
-pub fn scenario_text(name_or_path: &str) -> anyhow::Result<(String, String, std::path::PathBuf)> {
-    let looks_like_path = name_or_path.contains(std::path::MAIN_SEPARATOR)
-        || name_or_path.contains('/')
-        || name_or_path.ends_with(".toml");
-    if looks_like_path {
-        let path = Path::new(name_or_path);
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let base = path.parent().unwrap_or(Path::new("")).to_owned();
-        Ok((text, name_or_path.to_owned(), base))
-    } else {
-        let b = scenarios::builtin(name_or_path)?;
-        Ok((
-            b.toml.to_owned(),
-            format!("builtin:{}", b.name),
-            Default::default(),
-        ))
-    }
 }
 
 #[cfg(test)]

@@ -113,3 +113,19 @@ pub fn realdata() -> Option<PathBuf> {
         None
     }
 }
+
+/// The stacks of a reproduction's `report.json`, as `backend-predictor`.
+pub fn stack_labels(report: &serde_json::Value) -> Vec<String> {
+    report["stacks"]
+        .as_array()
+        .expect("a report has stacks")
+        .iter()
+        .map(|s| {
+            format!(
+                "{}-{}",
+                s["backend"].as_str().unwrap(),
+                s["predictor"].as_str().unwrap()
+            )
+        })
+        .collect()
+}
