@@ -105,6 +105,12 @@ fn run_records_the_documented_entities_on_one_timeline() {
         "--no-plots",
         "--record",
         file.to_str().unwrap(),
+        // The quicker of the two detectors hands over, after a fixed takeover
+        // time, so that the human drives before the run ends.
+        "--handover",
+        "zscore",
+        "--takeover-log-sd",
+        "0",
     ];
     args.extend(FAST);
     args.extend(DETECTORS);

@@ -61,7 +61,13 @@ pub(crate) enum Longitudinal {
 /// [`BackendError::InvalidCommand`] for non-finite values, negative speeds and
 /// commands these backends do not execute.
 pub(crate) fn longitudinal(command: EgoCommand) -> Result<Longitudinal, BackendError> {
-    if command == EgoCommand::Auto {
+    if let EgoCommand::Driver { reaction_s } = command
+        && !(reaction_s.is_finite() && reaction_s >= 0.0)
+    {
+        Err(BackendError::InvalidCommand(format!(
+            "reaction time {reaction_s} s"
+        )))
+    } else if matches!(command, EgoCommand::Auto | EgoCommand::Driver { .. }) {
         Ok(Longitudinal::Driver)
     } else if let EgoCommand::Speed { speed_mps } = command {
         if speed_mps.is_finite() && speed_mps >= 0.0 {

@@ -26,6 +26,9 @@ pub struct DriverParams {
     pub safe_decel_mps2: f64,
     /// Duration of a normal lane change.
     pub lane_change_s: f64,
+    /// Reaction time: the driver sees how fast the vehicle ahead goes this late
+    /// (the gap it sees at once); 0: at once.
+    pub reaction_s: f64,
 }
 
 /// The driver population of a scenario's background traffic.
@@ -47,6 +50,8 @@ pub struct DriverModel {
     pub safe_decel_mps2: Spread,
     /// Duration of a normal lane change, per manoeuvre.
     pub lane_change_s: Spread,
+    /// Reaction time, per driver.
+    pub reaction_s: Spread,
     /// Standard deviation of the random acceleration added to every background
     /// driver's (0: none).
     pub accel_noise_mps2: f64,
@@ -74,7 +79,7 @@ impl DriverModel {
         self.params(|s| if s.is_fixed() { s.central() } else { draw(s) })
     }
 
-    fn per_driver(&self) -> [Spread; 7] {
+    fn per_driver(&self) -> [Spread; 8] {
         [
             self.time_headway_s,
             self.min_gap_m,
@@ -83,6 +88,7 @@ impl DriverModel {
             self.politeness,
             self.change_threshold_mps2,
             self.safe_decel_mps2,
+            self.reaction_s,
         ]
     }
 
@@ -96,9 +102,13 @@ impl DriverModel {
             change_threshold_mps2: value(&self.change_threshold_mps2),
             safe_decel_mps2: value(&self.safe_decel_mps2),
             lane_change_s: self.lane_change_s.central(),
+            reaction_s: value(&self.reaction_s),
         }
     }
 }
+
+/// The longest reaction time a scenario may give its drivers.
+pub const MAX_REACTION_S: f64 = 3.0;
 
 /// Validates `[traffic.driver]` (every key optional, with the defaults below).
 pub(crate) fn drivers(d: &DriverSpec) -> Check<DriverModel> {
@@ -125,6 +135,7 @@ pub(crate) fn drivers(d: &DriverSpec) -> Check<DriverModel> {
         )?,
         safe_decel_mps2: spread("safe_decel_mps2", d.safe_decel_mps2, 4.0, pos, inf)?,
         lane_change_s: spread("lane_change_s", d.lane_change_s, 3.0, pos, inf)?,
+        reaction_s: spread("reaction_s", d.reaction_s, 0.0, 0.0, MAX_REACTION_S)?,
         accel_noise_mps2: non_negative(
             "traffic.driver.accel_noise_mps2",
             d.accel_noise_mps2.unwrap_or(0.0),

@@ -66,7 +66,7 @@ mod validate_agents;
 mod validate_backend;
 mod validate_replay;
 
-pub use drivers::{DriverModel, DriverParams};
+pub use drivers::{DriverModel, DriverParams, MAX_REACTION_S};
 pub use error::{Invalid, ScenarioError};
 pub use library::{BUILTINS, Builtin, ScenarioText, builtin, resolve, text_of};
 pub use perception::{Perception, ScoreAgainst};

@@ -208,6 +208,8 @@ pub struct DriverSpec {
     pub safe_decel_mps2: Option<Spread>,
     /// Duration of a normal lane change.
     pub lane_change_s: Option<Spread>,
+    /// Reaction time.
+    pub reaction_s: Option<Spread>,
     /// Standard deviation of the random acceleration.
     pub accel_noise_mps2: Option<f64>,
     /// Correlation time of the random acceleration.

@@ -17,6 +17,14 @@ pub type ExternalError = Box<dyn std::error::Error + Send + Sync + 'static>;
 pub enum EgoCommand {
     /// The backend's own driver model drives the ego (the default after a reset).
     Auto,
+    /// The backend's own driver model drives the ego, seeing how fast the
+    /// vehicle ahead goes `reaction_s` late (as a driver with that reaction time
+    /// in `[traffic.driver]`). The SUMO and highway-env bridges drive as under
+    /// [`Auto`](EgoCommand::Auto), without the delay.
+    Driver {
+        /// Reaction time, non-negative.
+        reaction_s: f64,
+    },
     /// Apply this longitudinal acceleration (speed stays non-negative).
     Acceleration {
         /// Commanded acceleration.
@@ -27,6 +35,20 @@ pub enum EgoCommand {
         /// Commanded speed, non-negative.
         speed_mps: f64,
     },
+}
+
+/// The intersection the ego is about to cross (or crossing): where it must stop
+/// without the right of way, and the path it will take through the box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JunctionAhead {
+    /// Distance from the ego's front bumper to the stop line; negative once the
+    /// front is past it.
+    pub to_stop_line_m: f64,
+    /// Centre line of the ego's way through the box, from the stop line to where
+    /// it leaves the box, sampled about every metre.
+    pub path: Vec<Vec2>,
+    /// Speed limit through the box (turns are slower).
+    pub speed_limit_mps: f64,
 }
 
 /// An error of a traffic backend.
@@ -179,5 +201,12 @@ pub trait TrafficBackend {
     /// when the backend cannot tell, which is the default.
     fn lane_lines(&self) -> Vec<Vec<Vec2>> {
         Vec::new()
+    }
+
+    /// The intersection ahead of the ego, from its stop-line approach until it
+    /// has left the box; `None` elsewhere and when the backend cannot tell (the
+    /// default; the SUMO and highway-env bridges).
+    fn ego_junction(&self) -> Option<JunctionAhead> {
+        None
     }
 }

@@ -43,6 +43,22 @@ pub fn idm_accel(
     (p.max_accel_mps2 * (free - interaction)).max(-MAX_BRAKING_MPS2)
 }
 
+/// The earliest time to cover `d` from speed `v`, accelerating at `a` up to
+/// `v_max` (0 for `d <= 0`).
+pub fn earliest_time_s(d: f64, v: f64, a: f64, v_max: f64) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let v_max = v_max.max(v).max(0.1);
+    let t1 = (v_max - v) / a;
+    let d1 = 0.5 * (v + v_max) * t1;
+    if d <= d1 {
+        (-v + (v * v + 2.0 * a * d).sqrt()) / a
+    } else {
+        t1 + (d - d1) / v_max
+    }
+}
+
 /// The accelerations MOBIL weighs for one candidate lane change.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MobilInputs {
@@ -87,6 +103,7 @@ mod tests {
             change_threshold_mps2: 0.1,
             safe_decel_mps2: 4.0,
             lane_change_s: 3.0,
+            reaction_s: 0.0,
         }
     }
 

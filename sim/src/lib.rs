@@ -50,7 +50,7 @@ pub mod replay;
 pub mod run;
 pub mod trajectories;
 
-pub use backend::{BackendError, EgoCommand, TrafficBackend};
+pub use backend::{BackendError, EgoCommand, JunctionAhead, TrafficBackend};
 pub use frame::{AgentId, AgentState, Frame, LaneId, Size};
 pub use kind::{BackendKind, UnknownBackend};
 pub use native::{NativeBackend, NativeStats, scenario_lane_lines};

@@ -146,3 +146,41 @@ fn the_left_turning_ego_of_intersection_ood_gets_through() {
     });
     assert_eq!(lanes, ["in:west:0", "west:0:left", "out:north:0"]);
 }
+
+#[test]
+fn the_ego_knows_its_stop_line_and_path_until_it_has_crossed() {
+    let s = builtin("intersection-ood").unwrap().load().unwrap();
+    let mut world = NativeBackend::from_scenario(&s).unwrap();
+    let first = world
+        .ego_junction()
+        .expect("the ego approaches the junction");
+    assert!(first.to_stop_line_m > 0.0, "{first:?}");
+    assert!(first.path.len() > 10, "a left turn, sampled every metre");
+    assert!(first.speed_limit_mps < 13.0, "turns are slower: {first:?}");
+    let (start, end) = (first.path[0], first.path[first.path.len() - 1]);
+    let heading = |p: sim::geometry::Vec2, q: sim::geometry::Vec2| (q.y - p.y).atan2(q.x - p.x);
+    assert!(
+        (wrap_angle(
+            heading(first.path[0], first.path[1]) - heading(first.path[first.path.len() - 2], end)
+        ))
+        .abs()
+            > 1.2,
+        "the path turns: {start:?} to {end:?}"
+    );
+    let (mut inside, mut left) = (false, false);
+    for _ in 0..600 {
+        world.step().unwrap();
+        match world.ego_junction() {
+            Some(j) if j.to_stop_line_m < 0.0 => {
+                inside = true;
+                assert_eq!(j.path, first.path, "the same way through");
+            }
+            Some(j) => assert!(!inside, "no stop line ahead once inside: {j:?}"),
+            None => {
+                left = inside;
+                break;
+            }
+        }
+    }
+    assert!(inside && left, "the ego crosses the junction and leaves it");
+}

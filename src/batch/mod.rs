@@ -380,7 +380,7 @@ fn run_and_write(
     // The preparation may come from a point with another takeover time.
     let experiment = ExperimentConfig::standard(
         spec.handover[k.handover],
-        config.options().takeover_s,
+        config.options().loop_config(),
         prepared.experiment.perturbation_limits,
         prepared.experiment.settle_s,
     );

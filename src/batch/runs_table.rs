@@ -141,6 +141,7 @@ mod tests {
             alarm_minus_onset_s: None,
             alarm_minus_onset_frames: None,
             human_from_s: (handover != Handover::Never).then_some(43.5),
+            takeover_s: 2.5,
             false_handover: false,
             duration_s: 90.0,
         };

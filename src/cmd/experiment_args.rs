@@ -57,10 +57,14 @@ pub struct StackArgs {
     /// Target mean time to false alarm, in monitor frames (instead of --mtfa-hours).
     #[arg(long, value_name = "N")]
     pub mtfa_frames: Option<f64>,
-    /// Length of the takeover transition, during which the automated driver keeps
-    /// control.
+    /// Median length of the takeover transition, during which the automated
+    /// driver keeps control.
     #[arg(long, value_name = "S", default_value_t = DEFAULTS.takeover_s)]
     pub takeover_s: f64,
+    /// Spread of the takeover time: standard deviation of its log, drawn per run
+    /// (0: every run takes --takeover-s).
+    #[arg(long, value_name = "SD", default_value_t = DEFAULTS.takeover_log_sd)]
+    pub takeover_log_sd: f64,
     /// Monte Carlo trials of the threshold calibration.
     #[arg(long, value_name = "N", default_value_t = DEFAULTS.trials)]
     pub trials: usize,
@@ -99,6 +103,7 @@ impl StackArgs {
             mtfa_hours: self.mtfa_hours,
             mtfa_frames: self.mtfa_frames,
             takeover_s: self.takeover_s,
+            takeover_log_sd: self.takeover_log_sd,
             trials: self.trials,
             calibration_runs: self.calibration_runs,
             window: self.window,

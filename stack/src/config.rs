@@ -171,9 +171,12 @@ pub struct RunOptions {
     pub mtfa_hours: Option<f64>,
     /// Target MTFA in monitor frames (instead of `mtfa_hours`).
     pub mtfa_frames: Option<f64>,
-    /// Length of the takeover transition (s), the automated driver still in
-    /// control.
+    /// Median length of the takeover transition (s), the automated driver still
+    /// in control.
     pub takeover_s: f64,
+    /// Standard deviation of the log of the takeover time, drawn per run from a
+    /// log-normal around `takeover_s` (0: every run takes `takeover_s`).
+    pub takeover_log_sd: f64,
     /// Monte Carlo trials of the threshold calibration.
     pub trials: usize,
     /// Simulated runs per error pool of the calibration.
@@ -185,6 +188,18 @@ pub struct RunOptions {
     pub calibration_hours: f64,
     /// Hours of held-out in-distribution driving the thresholds are checked on.
     pub validation_hours: f64,
+}
+
+impl RunOptions {
+    /// The closed loop of these settings: the takeover time's median and spread
+    /// on the defaults of [`LoopConfig`](crate::closed_loop::LoopConfig).
+    pub fn loop_config(&self) -> crate::closed_loop::LoopConfig {
+        crate::closed_loop::LoopConfig {
+            takeover_s: self.takeover_s,
+            takeover_log_sd: self.takeover_log_sd,
+            ..crate::closed_loop::LoopConfig::default()
+        }
+    }
 }
 
 impl Default for RunOptions {
@@ -200,6 +215,7 @@ impl Default for RunOptions {
             mtfa_hours: None,
             mtfa_frames: None,
             takeover_s: crate::closed_loop::LoopConfig::default().takeover_s,
+            takeover_log_sd: crate::closed_loop::LoopConfig::default().takeover_log_sd,
             trials: 1000,
             calibration_runs: 3,
             window: 30,
@@ -208,6 +224,10 @@ impl Default for RunOptions {
         }
     }
 }
+
+/// The widest spread of takeover times a run may ask for (a factor of e² per
+/// standard deviation).
+pub const MAX_TAKEOVER_LOG_SD: f64 = 2.0;
 
 /// The most hours of driving a calibration or validation may ask for (a year).
 pub const MAX_CALIBRATION_HOURS: f64 = 8760.0;
@@ -262,6 +282,17 @@ impl RunConfig {
             return Err(ConfigError::new(
                 "takeover_s",
                 format!("must be >= 0, got {}", o.takeover_s),
+            ));
+        }
+        if !(o.takeover_log_sd.is_finite()
+            && (0.0..=MAX_TAKEOVER_LOG_SD).contains(&o.takeover_log_sd))
+        {
+            return Err(ConfigError::new(
+                "takeover_log_sd",
+                format!(
+                    "must be between 0 and {MAX_TAKEOVER_LOG_SD}, got {}",
+                    o.takeover_log_sd
+                ),
             ));
         }
         match (o.mtfa_hours, o.mtfa_frames) {
@@ -390,6 +421,8 @@ mod tests {
             "handover"
         );
         assert_eq!(bad(|o| o.takeover_s = -1.0), "takeover_s");
+        assert_eq!(bad(|o| o.takeover_log_sd = -0.1), "takeover_log_sd");
+        assert_eq!(bad(|o| o.takeover_log_sd = f64::NAN), "takeover_log_sd");
         assert_eq!(bad(|o| o.mtfa_hours = Some(0.0)), "mtfa_hours");
         assert_eq!(bad(|o| o.mtfa_frames = Some(1.0)), "mtfa_frames");
         assert_eq!(

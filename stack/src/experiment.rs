@@ -37,22 +37,19 @@ pub struct ExperimentConfig {
 pub const PREDICT_RADIUS_M: f64 = 80.0;
 
 impl ExperimentConfig {
-    /// The settings every pipeline run uses: `handover` after a takeover of
-    /// `takeover_s`, neighbours within [`PREDICT_RADIUS_M`] predicted, perturbations
+    /// The settings every pipeline run uses: `handover` in the closed loop of
+    /// `loop_config`, neighbours within [`PREDICT_RADIUS_M`] predicted, perturbations
     /// within `perturbation_limits` found by 8 steps of gradient ascent, detectors
     /// listening from `settle_s`.
     pub fn standard(
         handover: DetectorKind,
-        takeover_s: f64,
+        loop_config: LoopConfig,
         perturbation_limits: KinematicLimits,
         settle_s: f64,
     ) -> Self {
         Self {
             handover,
-            loop_config: LoopConfig {
-                takeover_s,
-                ..LoopConfig::default()
-            },
+            loop_config,
             predict_radius_m: PREDICT_RADIUS_M,
             perturbation_limits,
             perturbation_search: Search::Gradient { steps: 8 },

@@ -86,10 +86,11 @@ pub struct PreparationFile {
     pub post_values: Vec<f64>,
 }
 
-/// The run settings a preparation does not depend on: the takeover time (the
-/// calibration's closed loops never hand over) and the handover detector (every
-/// detector is calibrated). Runs that differ only in these share a preparation.
-pub const NOT_PREPARED: [&str; 2] = ["takeover_s", "handover"];
+/// The run settings a preparation does not depend on: the takeover time and its
+/// spread (the calibration's closed loops never hand over) and the handover
+/// detector (every detector is calibrated). Runs that differ only in these share
+/// a preparation.
+pub const NOT_PREPARED: [&str; 3] = ["takeover_s", "takeover_log_sd", "handover"];
 
 /// The key of the preparation of `scenario` under `config`: a hash of the
 /// program, the scenario (its seed aside), the predictor with its model file's
@@ -98,6 +99,7 @@ pub fn key(config: &RunConfig, scenario: &Scenario) -> String {
     let defaults = crate::config::RunOptions::default();
     let o = crate::config::RunOptions {
         takeover_s: defaults.takeover_s,
+        takeover_log_sd: defaults.takeover_log_sd,
         handover: defaults.handover,
         ..config.options().clone()
     };
@@ -236,7 +238,7 @@ impl PreparationFile {
             },
             experiment: ExperimentConfig::standard(
                 o.handover,
-                o.takeover_s,
+                o.loop_config(),
                 limits,
                 settle_s(scenario),
             ),

@@ -401,7 +401,7 @@ impl Plan {
         let limits = limits_of(backends, &refs.id, reference_backend(&refs.id, requested))
             .with_context(|| format!("measuring plausible kinematics on `{}`", refs.id.name()))?;
         let experiment =
-            ExperimentConfig::standard(o.handover, o.takeover_s, limits, settle_s(scenario));
+            ExperimentConfig::standard(o.handover, o.loop_config(), limits, settle_s(scenario));
         let runs = match o.calibration_runs {
             1 => "1 run".to_owned(),
             n => format!("{n} runs"),

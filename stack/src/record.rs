@@ -37,7 +37,7 @@ pub struct RunInfo {
     pub future_frames: usize,
     /// The scenario's ground-truth OOD onset.
     pub ood_onset_s: Option<f64>,
-    /// Length of the takeover transition.
+    /// Length of the takeover transition (this run's draw).
     pub takeover_s: f64,
     /// The agents the scenario singles out: its monitored target and the agents
     /// of its deviations, sorted, without repeats.
@@ -96,7 +96,8 @@ pub trait Recorder {
     fn monitor(&mut self, time_s: f64, step: &MonitorStep) {
         let _ = (time_s, step);
     }
-    /// Who drives and the ego acceleration commanded, every step.
+    /// Who drives and the ego's acceleration, every step: the automated driver's
+    /// command, or, while the human drives, the acceleration of the last step.
     fn control(&mut self, time_s: f64, control: Control, accel_mps2: f64) {
         let _ = (time_s, control, accel_mps2);
     }

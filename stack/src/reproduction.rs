@@ -245,7 +245,7 @@ pub fn experiment(table6_data: &Dataset, id: &Scenario) -> anyhow::Result<Experi
     let limits = KinematicLimits::measure(table6_data, id.sampling().frame_step_s, 1.0)?;
     Ok(ExperimentConfig::standard(
         DetectorKind::Mix,
-        LoopConfig::default().takeover_s,
+        LoopConfig::default(),
         limits,
         sources::SETTLE_S,
     ))

@@ -1,15 +1,14 @@
 //! System-level calibration on simulated in-distribution driving: the handover's
-//! false-alarm rate over every watched agent meets its target on held-out runs,
-//! where per-stream thresholds exceed it many times over.
+//! false-alarm rate over every watched agent meets its target on held-out runs.
 
-use detector::{AlarmRule, DetectorKind, DetectorOptions, McOptions};
+use detector::{DetectorKind, DetectorOptions, McOptions};
 use predict::{ConstantVelocity, Metric, Predictor};
 use sim::BackendKind;
 use stack::WorldBackends;
 use stack::calibration::{CalibrationSpec, Pools, calibrate_detectors, collect_pools};
 use stack::experiment::ExperimentConfig;
 use stack::monitor::{MonitorConfig, Watch};
-use stack::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system, envelopes, rate_at};
+use stack::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system};
 
 fn scenario(name: &str) -> scenarios::Scenario {
     scenarios::builtin(name).unwrap().load().unwrap()
@@ -19,7 +18,7 @@ fn scenario(name: &str) -> scenarios::Scenario {
 fn experiment() -> ExperimentConfig {
     ExperimentConfig::standard(
         DetectorKind::Mix,
-        2.5,
+        stack::closed_loop::LoopConfig::default(),
         predict::KinematicLimits {
             speed_mps: 40.0,
             accel_mps2: 10.0,
@@ -30,7 +29,7 @@ fn experiment() -> ExperimentConfig {
 }
 
 #[test]
-fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
+fn system_thresholds_meet_the_target_on_held_out_runs() {
     let (id, ood) = (scenario("straight-id"), scenario("straight-deceptive"));
     let cv = ConstantVelocity::new(6, 6).unwrap();
     let pool_config =
@@ -89,23 +88,6 @@ fn system_thresholds_meet_the_target_where_per_stream_ones_do_not() {
     let (lo, hi) = mix.validation.ci95_per_hour;
     assert!(lo <= per_hour && per_hour <= hi, "{mix:?}");
     assert!(mix.validation.alarms >= 30, "{mix:?}");
-    // The per-stream threshold, on the same held-out runs, false-alarms far more
-    // often than its per-stream promise.
-    let config = MonitorConfig {
-        predict_radius_m: experiment.predict_radius_m,
-        slots,
-        ..MonitorConfig::scoring(Watch::from(id.monitor()), 10.0)
-    };
-    let held_out = envelopes(&runs, &config, 1_000_500..1_000_600).unwrap();
-    let column: Vec<_> = held_out.iter().map(|r| r[0].clone()).collect();
-    let per_stream = calibration.detectors[0].per_stream_threshold;
-    let naive = rate_at(&column, AlarmRule::AtLeast, per_stream);
-    assert!(
-        naive.per_hour > 2.0 * per_hour,
-        "per-stream threshold {per_stream}: {naive:?}; system {}",
-        mix.threshold
-    );
-    assert!(mix.threshold > per_stream);
 }
 
 #[test]

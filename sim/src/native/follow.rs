@@ -5,6 +5,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use scenarios::{DriverParams, EGO_ID};
 
+use super::vehicle::history_len;
 use super::world::World;
 use crate::backend::EgoCommand;
 use crate::idm::{Leader, MAX_BRAKING_MPS2, idm_accel};
@@ -59,16 +60,27 @@ impl World {
         }
     }
 
+    /// How fast vehicle `j` goes as the driver of vehicle `by` sees it: its
+    /// speed one reaction time of that driver ago (the gap it sees at once).
+    pub(crate) fn seen_speed(&self, j: usize, by: usize) -> f64 {
+        let reaction_s = self.vehicles[by].reaction_s(self.ego_command);
+        if reaction_s <= 0.0 {
+            return self.vehicles[j].speed_mps;
+        }
+        let steps = (reaction_s / self.step_s).round() as usize;
+        self.vehicles[j].speed_steps_ago(steps)
+    }
+
     /// The nearest ghost ahead of vehicle `i` on `lane`, as a leader.
     pub(crate) fn ghost_leader(&self, lane: LaneIndex, i: usize) -> Option<Leader> {
         let v = &self.vehicles[i];
         self.ghosts[lane]
             .iter()
-            .map(|&g| &self.vehicles[g])
-            .filter(|g| g.id != v.id && g.s_m > v.s_m)
-            .map(|g| Leader {
+            .map(|&g| (g, &self.vehicles[g]))
+            .filter(|(_, g)| g.id != v.id && g.s_m > v.s_m)
+            .map(|(k, g)| Leader {
                 gap_m: g.s_m - v.s_m - (g.length_m + v.length_m) / 2.0,
-                speed_mps: g.speed_mps,
+                speed_mps: self.seen_speed(k, i),
             })
             .min_by(|a, b| a.gap_m.total_cmp(&b.gap_m))
     }
@@ -89,7 +101,7 @@ impl World {
                 let u = &self.vehicles[j];
                 Some(Leader {
                     gap_m: u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0,
-                    speed_mps: u.speed_mps,
+                    speed_mps: self.seen_speed(j, i),
                 })
             }
             None => self.leader_beyond(from, v.s_m, v.length_m, i),
@@ -127,7 +139,7 @@ impl World {
                 if best.is_none_or(|b| gap_m < b.gap_m) {
                     best = Some(Leader {
                         gap_m,
-                        speed_mps: u.speed_mps,
+                        speed_mps: self.seen_speed(j, skip),
                     });
                 }
             }
@@ -149,7 +161,7 @@ impl World {
                 let u = &self.vehicles[j];
                 Some(Leader {
                     gap_m: u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0,
-                    speed_mps: u.speed_mps,
+                    speed_mps: self.seen_speed(j, list[k]),
                 })
             }
             None => self.leader_beyond(lane, v.s_m, v.length_m, list[k]),
@@ -202,7 +214,12 @@ impl World {
                 {
                     leader = Some(o);
                 }
-                let mut a = self.acceleration(i, leader, t);
+                let mut a = self.acceleration(i, leader);
+                if let Some((until_s, decel)) = self.vehicles[i].braking
+                    && t < until_s
+                {
+                    a = a.min(-decel);
+                }
                 if noise > 0.0 {
                     a = self.add_noise(i, a, rho, innovation);
                 }
@@ -231,11 +248,12 @@ impl World {
         }
     }
 
-    fn acceleration(&self, i: usize, leader: Option<Leader>, t: f64) -> f64 {
+    /// The acceleration vehicle `i` decides on, behind `leader`.
+    fn acceleration(&self, i: usize, leader: Option<Leader>) -> f64 {
         let v = &self.vehicles[i];
         if v.id == EGO_ID {
             match self.ego_command {
-                EgoCommand::Auto => {}
+                EgoCommand::Auto | EgoCommand::Driver { .. } => {}
                 EgoCommand::Acceleration { accel_mps2 } => return accel_mps2,
                 EgoCommand::Speed { speed_mps } => return (speed_mps - v.speed_mps) / self.step_s,
             }
@@ -270,17 +288,14 @@ impl World {
         if let Some(gap) = self.yield_gap_m(i) {
             a = a.min(stop_within(p, v.speed_mps, desired, gap));
         }
-        if let Some((until_s, decel)) = v.braking
-            && t < until_s
-        {
-            a = a.min(-decel);
-        }
         a.max(-MAX_BRAKING_MPS2)
     }
 
-    /// Moves every vehicle by one step (ballistic update, speed kept non-negative).
+    /// Moves every vehicle by one step (ballistic update, speed kept non-negative)
+    /// and, when some driver sees its leader late, keeps its speed.
     pub(crate) fn integrate(&mut self) {
         let dt = self.step_s;
+        let keep = self.reaction.then(|| history_len(dt));
         for v in &mut self.vehicles {
             let a = v.accel_mps2;
             let v1 = v.speed_mps + a * dt;
@@ -290,6 +305,12 @@ impl World {
             } else {
                 v.s_m += 0.5 * (v.speed_mps + v1) * dt;
                 v.speed_mps = v1;
+            }
+            if let Some(n) = keep {
+                if v.speeds.len() == n {
+                    v.speeds.pop_front();
+                }
+                v.speeds.push_back(v.speed_mps);
             }
         }
     }

@@ -70,7 +70,7 @@ impl World {
         }
         Leader {
             gap_m,
-            speed_mps: l.speed_mps,
+            speed_mps: self.seen_speed(lead, follower),
         }
     }
 

@@ -15,9 +15,9 @@ mod world;
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
-use scenarios::{Deviation, Scenario};
+use scenarios::{Deviation, Scenario, Spread};
 
-use crate::backend::{BackendError, EgoCommand, TrafficBackend};
+use crate::backend::{BackendError, EgoCommand, JunctionAhead, TrafficBackend};
 use crate::frame::{AgentId, Frame, LaneId, Size};
 use crate::geometry::Vec2;
 use crate::network::Network;
@@ -109,6 +109,7 @@ impl TrafficBackend for NativeBackend {
             inflow_rate_per_s: 0.0,
             next_id: simulated.first_background_id(),
             ego_command: EgoCommand::Auto,
+            reaction: simulated.traffic.drivers.reaction_s != Spread::Fixed(0.0),
             frame: Frame::default(),
             stats: NativeStats::default(),
         };
@@ -126,13 +127,18 @@ impl TrafficBackend for NativeBackend {
     fn command_ego(&mut self, command: EgoCommand) -> Result<(), BackendError> {
         let ok = match command {
             EgoCommand::Auto => true,
+            EgoCommand::Driver { reaction_s } => reaction_s.is_finite() && reaction_s >= 0.0,
             EgoCommand::Acceleration { accel_mps2 } => accel_mps2.is_finite(),
             EgoCommand::Speed { speed_mps } => speed_mps.is_finite() && speed_mps >= 0.0,
         };
         if !ok {
             return Err(BackendError::InvalidCommand(format!("{command:?}")));
         }
-        self.world_mut()?.ego_command = command;
+        let world = self.world_mut()?;
+        if let EgoCommand::Driver { reaction_s } = command {
+            world.reaction |= reaction_s > 0.0;
+        }
+        world.ego_command = command;
         Ok(())
     }
 
@@ -159,6 +165,10 @@ impl TrafficBackend for NativeBackend {
             length_m: v.length_m,
             width_m: v.width_m,
         })
+    }
+
+    fn ego_junction(&self) -> Option<JunctionAhead> {
+        self.world.as_ref()?.ego_junction()
     }
 
     fn lane_lines(&self) -> Vec<Vec<Vec2>> {

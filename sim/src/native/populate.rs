@@ -130,6 +130,7 @@ impl World {
             mobil: true,
             driver: a.driver,
             noise_mps2: 0.0,
+            speeds: VecDeque::new(),
             lane_change: None,
             change_from: None,
             drift: None,

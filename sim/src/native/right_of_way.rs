@@ -16,27 +16,19 @@
 //! a cycle, and a vehicle only enters a zone after every conflicting vehicle ahead
 //! of it in that zone has left it.
 
+use scenarios::EGO_ID;
+
 use super::vehicle::Yield;
 use super::world::World;
+use crate::backend::JunctionAhead;
+use crate::idm::earliest_time_s;
 use crate::network::{LaneIndex, LaneKind};
+
+/// Spacing of the points of the ego's path through an intersection.
+const PATH_SPACING_M: f64 = 1.0;
 
 /// Extra time the requester must have cleared a zone before a holder could reach it.
 const GAP_MARGIN_S: f64 = 1.5;
-
-/// Earliest time to cover `d` from speed `v` accelerating at `a` up to `v_max`.
-fn earliest_time_s(d: f64, v: f64, a: f64, v_max: f64) -> f64 {
-    if d <= 0.0 {
-        return 0.0;
-    }
-    let v_max = v_max.max(v).max(0.1);
-    let t1 = (v_max - v) / a;
-    let d1 = 0.5 * (v + v_max) * t1;
-    if d <= d1 {
-        (-v + (v * v + 2.0 * a * d).sqrt()) / a
-    } else {
-        t1 + (d - d1) / v_max
-    }
-}
 
 impl World {
     /// Position of vehicle `i` along connector `c` (negative before it).
@@ -216,6 +208,36 @@ impl World {
         self.order[exit].first().is_none_or(|&j| {
             let u = &self.vehicles[j];
             u.s_m - u.length_m / 2.0 > need
+        })
+    }
+
+    /// The ego's way through the intersection ahead: from the road or approach
+    /// lane before its stop line until it has left its connector.
+    pub(crate) fn ego_junction(&self) -> Option<JunctionAhead> {
+        let i = self.index_of(EGO_ID)?;
+        let v = &self.vehicles[i];
+        let lanes = &self.network.lanes;
+        let (connector, to_stop_line_m) = match lanes[v.lane].kind {
+            LaneKind::Connector { .. } => (v.lane, -(v.s_m + v.length_m / 2.0)),
+            _ => {
+                let to_stop = self.to_stop_line(i)?;
+                let approach = match lanes[v.lane].kind {
+                    LaneKind::Approach { .. } => v.lane,
+                    _ => lanes[v.lane].successors[0],
+                };
+                (self.network.next_lane(approach, v.turn)?, to_stop)
+            }
+        };
+        let lane = &lanes[connector];
+        let length = lane.length_m();
+        let n = (length / PATH_SPACING_M).ceil().max(1.0) as usize;
+        let path = (0..=n)
+            .map(|k| lane.path.pose_at(length * k as f64 / n as f64).position)
+            .collect();
+        Some(JunctionAhead {
+            to_stop_line_m,
+            path,
+            speed_limit_mps: lane.speed_limit_mps,
         })
     }
 

@@ -1,5 +1,7 @@
 //! The state of one vehicle in the native simulator.
 
+use std::collections::VecDeque;
+
 use scenarios::{DriverParams, Turn};
 
 use crate::frame::AgentId;
@@ -44,6 +46,11 @@ pub(crate) struct Yield {
     pub enter_m: f64,
 }
 
+/// How many past speeds a vehicle keeps for followers that see it late.
+pub(crate) fn history_len(step_s: f64) -> usize {
+    (scenarios::MAX_REACTION_S / step_s).ceil() as usize + 1
+}
+
 /// One vehicle. `s_m` is the arc length of its centre along `lane`.
 #[derive(Clone, Debug)]
 pub(crate) struct Vehicle {
@@ -62,6 +69,9 @@ pub(crate) struct Vehicle {
     pub driver: DriverParams,
     /// The driver's random acceleration now (AR(1) in time).
     pub noise_mps2: f64,
+    /// Its speeds at the last steps, newest last (kept only when some driver
+    /// has a reaction time): what followers who see it late see.
+    pub speeds: VecDeque<f64>,
     /// A lane change in progress: offset from the new lane's centre, towards 0.
     pub lane_change: Option<Ramp>,
     /// The lane a lane change in progress started from.
@@ -86,6 +96,30 @@ pub(crate) struct Vehicle {
 }
 
 impl Vehicle {
+    /// This driver's reaction time: how late it sees how fast its leader goes.
+    /// The ego's comes from its `command`: none while it is commanded an
+    /// acceleration or a speed.
+    pub fn reaction_s(&self, command: crate::backend::EgoCommand) -> f64 {
+        use crate::backend::EgoCommand;
+        if self.id != scenarios::EGO_ID {
+            return self.driver.reaction_s;
+        }
+        match command {
+            EgoCommand::Auto => self.driver.reaction_s,
+            EgoCommand::Driver { reaction_s } => reaction_s,
+            EgoCommand::Acceleration { .. } | EgoCommand::Speed { .. } => 0.0,
+        }
+    }
+
+    /// Its speed `steps` steps ago (the oldest kept, when it is younger).
+    pub fn speed_steps_ago(&self, steps: usize) -> f64 {
+        let n = self.speeds.len();
+        if n == 0 {
+            return self.speed_mps;
+        }
+        self.speeds[n - 1 - steps.min(n - 1)]
+    }
+
     /// Total lateral offset from the lane centre (positive left) and its rate.
     pub fn lateral(&self, t: f64) -> (f64, f64) {
         let (a, ra) = self.lane_change.map_or((0.0, 0.0), |r| r.at(t));

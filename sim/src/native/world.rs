@@ -49,6 +49,8 @@ pub(crate) struct World {
     pub(super) inflow_rate_per_s: f64,
     pub(super) next_id: AgentId,
     pub(super) ego_command: EgoCommand,
+    /// Whether any driver sees its leader late (vehicles then keep past speeds).
+    pub(super) reaction: bool,
     pub(super) frame: Frame,
     pub(super) stats: NativeStats,
 }

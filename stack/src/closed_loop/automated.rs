@@ -1,7 +1,11 @@
 //! The automated driver: car following behind the nearer of the leader it
-//! perceives and the leader the monitored predictor's latest predictions imply.
+//! perceives and the leader the monitored predictor's latest predictions imply,
+//! and right of way at intersections judged from the same predictions.
+
+use predict::Point;
 
 use super::driver::{self, Idm, nearest_predicted};
+use super::junction::{self, Ego, Expected};
 use super::scene::Scene;
 use crate::monitor::{AgentPrediction, MonitorStep};
 
@@ -46,6 +50,50 @@ impl Automated {
             scene.ego.speed_mps,
         );
         let lead = driver::nearer(scene.perceived, predicted);
-        self.idm.accel(scene.ego.speed_mps, self.desired_mps, lead)
+        let follow = self.idm.accel(scene.ego.speed_mps, self.desired_mps, lead);
+        let Some(crossing) = &scene.junction else {
+            return follow;
+        };
+        let ego = Ego {
+            speed_mps: scene.ego.speed_mps,
+            desired_mps: self.desired_mps,
+            size: scene.ego_size,
+        };
+        match junction::hold_at_stop_line(crossing, ego, &self.idm, &self.expected(scene)) {
+            Some(stop) => follow.min(stop),
+            None => follow,
+        }
+    }
+
+    /// Where the other road users are expected: each predicted agent at its true
+    /// position now, then along its prediction; every other one at constant
+    /// velocity from its true state, over the prediction horizon.
+    fn expected(&self, scene: &Scene<'_>) -> Vec<Expected> {
+        let elapsed_s = scene.time_s - self.predicted_at;
+        let horizon_s = self
+            .predictions
+            .first()
+            .map_or(3.0, |p| p.predicted.len() as f64 * self.frame_step_s);
+        scene
+            .others()
+            .map(|(a, size)| {
+                let now = Point::new(a.x_m, a.y_m);
+                let mut positions = vec![(0.0, now)];
+                match self.predictions.iter().find(|p| p.agent == a.id) {
+                    Some(p) => {
+                        positions.extend(p.predicted.iter().enumerate().filter_map(|(k, &q)| {
+                            let t = (k + 1) as f64 * self.frame_step_s - elapsed_s;
+                            (t > 0.0).then_some((t, q))
+                        }))
+                    }
+                    None => {
+                        let v = Point::new(a.heading_rad.cos(), a.heading_rad.sin())
+                            .scaled(a.speed_mps);
+                        positions.push((horizon_s, now.plus(v.scaled(horizon_s))));
+                    }
+                }
+                Expected { size, positions }
+            })
+            .collect()
     }
 }

@@ -1,20 +1,15 @@
-//! The two drivers of the ego: the automated one, which plans with predictions, and
-//! the human-driver model that takes over after a handover.
+//! Car following of the automated driver, which plans with predictions.
 //!
-//! Both look along a corridor ahead of the ego (its width plus a margin, along its
-//! heading) and follow the nearest thing in it with the Intelligent Driver Model.
-//! The automated driver fills the corridor with what it perceives now *and* with
-//! the predicted positions of its neighbours, so a prediction that drifts into the
-//! ego's path brakes the car for nothing and a prediction that misses a cut-in or a
-//! crossing brakes it late. The human sees only true states, with a reaction time,
-//! and anticipates where each neighbour goes from its true speed and turn rate
-//! (constant turn rate and velocity): unlike a predictor trained on straight roads,
-//! a human expects a turning car to keep turning.
+//! It looks along a corridor ahead of the ego (its width plus a margin, along its
+//! heading) and follows the nearest thing in it with the Intelligent Driver Model.
+//! The corridor holds what the car perceives now *and* the predicted positions of
+//! its neighbours, so a prediction that drifts into the ego's path brakes the car
+//! for nothing and a prediction that misses a cut-in or a crossing brakes it late.
 
 use predict::Point;
 
 use crate::monitor::AgentPrediction;
-use sim::frame::{AgentState, Frame, Size};
+use sim::frame::{AgentState, Size};
 
 /// Intelligent Driver Model parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,7 +126,7 @@ pub fn nearest_perceived(
 }
 
 /// Deceleration beyond which a driver no longer stops for a predicted crossing.
-const COMMIT_DECEL_MPS2: f64 = 4.0;
+pub(super) const COMMIT_DECEL_MPS2: f64 = 4.0;
 
 /// The nearest `(gap, speed along the corridor)` implied by predictions.
 ///
@@ -179,55 +174,4 @@ pub fn nearest_predicted(
         }
     }
     best
-}
-
-/// Where each agent of `now` within `radius_m` of the ego will be, every
-/// `frame_step_s` up to `horizon_s`, if it keeps its true speed and turn rate
-/// (measured between `before` and `now`, `step_s` apart): the human driver's
-/// expectation, in the same form as a predictor's output.
-pub fn anticipate(
-    before: &Frame,
-    now: &Frame,
-    step_s: f64,
-    frame_step_s: f64,
-    horizon_s: f64,
-    radius_m: f64,
-) -> Vec<AgentPrediction> {
-    let Some(ego) = now.agent(scenarios::EGO_ID) else {
-        return Vec::new();
-    };
-    let steps = (horizon_s / frame_step_s).round().max(1.0) as usize;
-    now.agents
-        .iter()
-        .filter(|a| {
-            a.id != scenarios::EGO_ID && (a.x_m - ego.x_m).hypot(a.y_m - ego.y_m) <= radius_m
-        })
-        .map(|a| {
-            let turn = before.agent(a.id).map_or(0.0, |b| {
-                let d = (a.heading_rad - b.heading_rad + std::f64::consts::PI)
-                    .rem_euclid(std::f64::consts::TAU)
-                    - std::f64::consts::PI;
-                d / step_s
-            });
-            let (mut x, mut y, mut h) = (a.x_m, a.y_m, a.heading_rad);
-            let sub = 10;
-            let dt = frame_step_s / f64::from(sub);
-            let predicted = (0..steps)
-                .map(|_| {
-                    for _ in 0..sub {
-                        x += a.speed_mps * h.cos() * dt;
-                        y += a.speed_mps * h.sin() * dt;
-                        h += turn * dt;
-                    }
-                    Point::new(x, y)
-                })
-                .collect();
-            AgentPrediction {
-                agent: a.id,
-                history: vec![Point::new(a.x_m, a.y_m)],
-                perturbed_frame: None,
-                predicted,
-            }
-        })
-        .collect()
 }

@@ -12,6 +12,7 @@ pub(super) struct Measures {
     step_s: f64,
     hard_brake_mps2: f64,
     previous_speed: Option<f64>,
+    last_accel_mps2: f64,
     pub(super) collisions: u32,
     pub(super) first_collision_s: Option<f64>,
     touching: Vec<AgentId>,
@@ -29,6 +30,7 @@ impl Measures {
             step_s,
             hard_brake_mps2,
             previous_speed: None,
+            last_accel_mps2: 0.0,
             collisions: 0,
             first_collision_s: None,
             touching: Vec::new(),
@@ -43,7 +45,8 @@ impl Measures {
     pub(super) fn observe(&mut self, scene: &Scene<'_>, recorder: &mut dyn Recorder) {
         let (t, ego) = (scene.time_s, &scene.ego);
         if let Some(v0) = self.previous_speed {
-            self.decel((v0 - ego.speed_mps) / self.step_s, t, recorder);
+            self.last_accel_mps2 = (ego.speed_mps - v0) / self.step_s;
+            self.decel(-self.last_accel_mps2, t, recorder);
         }
         self.previous_speed = Some(ego.speed_mps);
         if let Some((gap, lead_mps)) = scene.perceived
@@ -56,6 +59,11 @@ impl Measures {
             let touching = contact::overlaps(ego, scene.ego_size, &a, size);
             self.contact(a.id, touching, t, recorder);
         }
+    }
+
+    /// The ego's acceleration over the last step (0 before the second).
+    pub(super) fn last_accel_mps2(&self) -> f64 {
+        self.last_accel_mps2
     }
 
     fn decel(&mut self, decel: f64, t: f64, recorder: &mut dyn Recorder) {

@@ -1,7 +1,10 @@
-//! The closed loop: the ego drives with the predictions of the monitored predictor;
-//! an alarm starts a takeover transition (the automated driver keeps control for
-//! `takeover_s`), then the human-driver model drives from true states. Outcomes are
-//! measured along the way.
+//! The closed loop: the ego drives with the predictions of the monitored predictor
+//! (car following, and right of way at intersections judged from predicted
+//! occupancy of its way); an alarm starts a takeover transition (the automated
+//! driver keeps control for a takeover time drawn per run), then the human-driver
+//! model drives: the simulator's own driver logic on true states, seeing the car
+//! ahead one reaction time late, later still right after the takeover. Outcomes
+//! are measured along the way.
 //!
 //! The run is the skeleton shared with the open loop, with this loop's policy:
 //! each step, the control state from the alarm, the acceleration of the driver in
@@ -12,6 +15,7 @@ mod config;
 mod contact;
 pub mod driver;
 mod human;
+pub mod junction;
 mod measures;
 mod outcome;
 mod policy;

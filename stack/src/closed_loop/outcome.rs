@@ -28,6 +28,10 @@ pub struct Outcome {
     pub alarm_minus_onset_frames: Option<i64>,
     /// Time the human took control.
     pub human_from_s: Option<f64>,
+    /// This run's takeover time (drawn per run; the same for every policy of a
+    /// seed). Files written before it was recorded read as 0.
+    #[serde(default)]
+    pub takeover_s: f64,
     /// Whether the handover came during in-distribution driving (before the onset,
     /// or in a scenario with none).
     pub false_handover: bool,

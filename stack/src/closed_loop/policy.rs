@@ -54,9 +54,9 @@ impl ClosedLoop {
             onset_s: scenario.ood_onset_s(),
             frame_step_s,
             duration_s: scenario.steps() as f64 * step_s,
-            takeover: Takeover::new(handover, config.takeover_s),
+            takeover: Takeover::new(handover, config.takeover_for(scenario.seed())),
             automated: Automated::new(config.automated, desired, frame_step_s),
-            human: Human::new(config, desired, step_s, frame_step_s),
+            human: Human::new(config),
             measures: Measures::new(step_s, config.hard_brake_mps2),
         }
     }
@@ -77,6 +77,7 @@ impl ClosedLoop {
             alarm_minus_onset_s: alarm_s.zip(onset_s).map(|(a, o)| a - o),
             alarm_minus_onset_frames: alarm.zip(onset_frame).map(|((_, f), o)| f as i64 - o),
             human_from_s: self.takeover.human_from_s,
+            takeover_s: self.takeover.takeover_s,
             false_handover: before_onset(alarm_s, onset_s),
             duration_s: self.duration_s,
         }
@@ -89,7 +90,7 @@ impl Policy for ClosedLoop {
     }
 
     fn takeover_s(&self) -> f64 {
-        self.config.takeover_s
+        self.takeover.takeover_s
     }
 
     fn observed(&mut self, time_s: f64, step: &MonitorStep, recorder: &mut dyn Recorder) {
@@ -107,14 +108,25 @@ impl Policy for ClosedLoop {
     ) -> Result<Option<EgoCommand>, LoopError> {
         let control = self.takeover.control(frame.time_s, onset_seen, recorder);
         let sizes = |id| backend.agent_size(id);
-        let scene = Scene::new(frame, self.ego_size, &self.config, &sizes)?;
-        let accel = match control {
-            Control::Automated | Control::Takeover => self.automated.accel(&scene),
-            Control::Human => self.human.accel(&scene),
+        let scene = Scene::new(
+            frame,
+            self.ego_size,
+            &self.config,
+            &sizes,
+            backend.ego_junction(),
+        )?;
+        let command = match (control, self.takeover.human_from_s) {
+            (Control::Human, Some(since_s)) => self.human.command(scene.time_s, since_s),
+            _ => EgoCommand::Acceleration {
+                accel_mps2: self.automated.accel(&scene),
+            },
+        };
+        let accel = match command {
+            EgoCommand::Acceleration { accel_mps2 } => accel_mps2,
+            _ => self.measures.last_accel_mps2(),
         };
         recorder.control(scene.time_s, control, accel);
         self.measures.observe(&scene, recorder);
-        self.human.remember(frame);
-        Ok(Some(EgoCommand::Acceleration { accel_mps2: accel }))
+        Ok(Some(command))
     }
 }

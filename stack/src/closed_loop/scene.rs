@@ -1,7 +1,9 @@
-//! What both drivers see on a step: the ego, the corridor ahead of it, the other
-//! agents with their sizes, and the nearest leader perceived in the corridor.
+//! What the automated driver and the outcome measures see on a step: the ego, the
+//! corridor ahead of it, the other agents with their sizes, the nearest leader
+//! perceived in the corridor and the intersection ahead.
 
 use scenarios::EGO_ID;
+use sim::JunctionAhead;
 use sim::frame::{AgentId, AgentState, Frame, Size};
 
 use super::config::LoopConfig;
@@ -28,13 +30,15 @@ pub(super) struct Scene<'a> {
     pub(super) corridor: Corridor,
     /// The nearest perceived `(gap, speed along the corridor)` in it.
     pub(super) perceived: Option<(f64, f64)>,
+    /// The intersection ahead, when the backend knows it.
+    pub(super) junction: Option<JunctionAhead>,
     /// The backend's size of an agent, if it knows it.
     sizes: &'a dyn Fn(AgentId) -> Option<Size>,
 }
 
 impl<'a> Scene<'a> {
-    /// The view of `frame` for an ego of `ego_size`, with the corridor of `config`
-    /// and agent sizes from `sizes`.
+    /// The view of `frame` for an ego of `ego_size`, with the corridor of `config`,
+    /// agent sizes from `sizes` and the intersection ahead.
     ///
     /// # Errors
     /// [`LoopError::NoEgo`] when the ego is not in the frame.
@@ -43,6 +47,7 @@ impl<'a> Scene<'a> {
         ego_size: Size,
         config: &LoopConfig,
         sizes: &'a dyn Fn(AgentId) -> Option<Size>,
+        junction: Option<JunctionAhead>,
     ) -> Result<Self, LoopError> {
         let time_s = frame.time_s;
         let ego = *frame.agent(EGO_ID).ok_or(LoopError::NoEgo(time_s))?;
@@ -59,6 +64,7 @@ impl<'a> Scene<'a> {
             ego_size,
             corridor,
             perceived: None,
+            junction,
             sizes,
         };
         scene.perceived = nearest_perceived(&scene.corridor, scene.others());

@@ -8,7 +8,8 @@ use scenarios::time::reached;
 /// The alarm, the takeover after it and the moment the human took control.
 pub(super) struct Takeover {
     handover: Handover,
-    takeover_s: f64,
+    /// This run's takeover time.
+    pub(super) takeover_s: f64,
     /// Time and monitor frame of the alarm.
     pub(super) alarm: Option<(f64, u64)>,
     /// Monitor frames observed so far.
