@@ -206,7 +206,7 @@ pub struct SummaryFile<'a> {
     pub future_frames: usize,
     /// Distinct agents seen.
     pub agents_seen: usize,
-    /// OOD onset.
+    /// OOD onset: the scenario's fixed one, or the one the run reached.
     pub ood_onset_s: Option<f64>,
     /// The recording of a replay.
     pub replay: Option<ReplayRecord>,

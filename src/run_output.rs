@@ -124,7 +124,10 @@ pub fn write_run(
         .flat_map(|f| f.agents.iter().map(|a| a.id))
         .collect::<std::collections::BTreeSet<_>>()
         .len();
-    let summary = SummaryFile::new(scenario, result.backend, kept.frames.len(), agents_seen);
+    let summary = SummaryFile {
+        ood_onset_s: result.onset_s,
+        ..SummaryFile::new(scenario, result.backend, kept.frames.len(), agents_seen)
+    };
     let summary_path = dir.join("summary.json");
     write_atomic(&summary_path, to_json(&summary)?.as_bytes())?;
     files.push(summary_path);

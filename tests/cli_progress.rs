@@ -37,10 +37,10 @@ fn run_shows_each_stage_as_a_timed_line_and_nothing_when_quiet() {
     let err = stderr(&loud);
     let stages: Vec<(f64, &str)> = err.lines().map(stage).collect();
     let expected = [
-        "measuring plausible kinematics on straight-id",
-        "collecting the error pools on straight-id and intersection-ood (1 run each)",
+        "measuring plausible kinematics on intersection-ood",
+        "collecting the error pools on intersection-ood (1 run)",
         "calibrating 6 detectors for intersection-ood",
-        "calibrating the handover at system level on 0.5 h of straight-id driving",
+        "calibrating the handover at system level on 0.5 h of intersection-ood driving",
         "running intersection-ood: the monitored closed loop",
         "running intersection-ood: comparison without handover",
         "running intersection-ood: comparison with the oracle's handover",

@@ -92,8 +92,14 @@ fn pipeline(backend: BackendKind, scenario: &str) {
         !result.stream.is_empty(),
         "{backend}: the monitor scored predictions"
     );
-    // The oracle hands over at the onset; the monitored run used the same code.
-    assert_eq!(result.outcomes[2].alarm_s, ood.ood_onset_s());
+    // The oracle hands over at the onset the run reached (derived from the
+    // frames, on any backend); the monitored run used the same code.
+    let oracle = &result.outcomes[2];
+    assert!(
+        oracle.onset_s.is_some(),
+        "{backend}: the junction is reached"
+    );
+    assert_eq!(oracle.alarm_s, oracle.onset_s);
 }
 
 #[test]

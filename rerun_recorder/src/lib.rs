@@ -194,8 +194,12 @@ impl RerunRecorder {
             info.scenario,
             info.handover.name(),
             info.takeover_s,
-            info.ood_onset_s
-                .map_or_else(|| "none".to_owned(), |o| format!("{o} s")),
+            match info.ood_onset {
+                Some(scenarios::OodOnset::At(t)) => format!("{t} s"),
+                Some(scenarios::OodOnset::Junction) =>
+                    "where the junction first shapes a watched agent's motion".to_owned(),
+                None => "none".to_owned(),
+            },
         );
         for (i, s) in info.slots.iter().enumerate() {
             let mark = if Some(i) == info.handover_slot {
@@ -416,7 +420,7 @@ impl Recorder for RerunRecorder {
         if let Some(ego) = frame.agent(EGO_ID) {
             self.scalar(paths::SPEED, ego.speed_mps);
         }
-        if let Some(onset) = self.info.as_ref().and_then(|i| i.ood_onset_s) {
+        if let Some(scenarios::OodOnset::At(onset)) = self.info.as_ref().and_then(|i| i.ood_onset) {
             self.onset_seen |= scenarios::time::reached(frame.time_s, onset);
         }
         self.scalar(paths::OOD, f64::from(u8::from(self.onset_seen)));
@@ -447,6 +451,8 @@ impl Recorder for RerunRecorder {
     }
 
     fn event(&mut self, _time_s: f64, event: &Event) {
+        // A derived onset is known when the run reaches it.
+        self.onset_seen |= *event == Event::OodOnset;
         let (name, level, colour, text) = draw::event(event);
         let at = match event {
             Event::Deviation { agent, .. } | Event::Collision { agent } => *agent,

@@ -72,8 +72,8 @@ pub use library::{BUILTINS, Builtin, ScenarioText, builtin, resolve, text_of};
 pub use perception::{Perception, ScoreAgainst};
 pub use scenario::{
     Arm, BackendOptions, Deviation, DeviationKind, EGO_ID, Ego, HighwayEnvId, HighwayEnvOptions,
-    IntersectionRoad, Monitor, NativeOptions, Normal, PlacedAgent, Placement, Preset, Range,
-    Replay, ReplayFormat, Road, Sampling, Scenario, Side, Simulated, Source, StraightRoad,
+    IntersectionRoad, Monitor, NativeOptions, Normal, OodOnset, PlacedAgent, Placement, Preset,
+    Range, Replay, ReplayFormat, Road, Sampling, Scenario, Side, Simulated, Source, StraightRoad,
     StraightToIntersection, SumoJunction, SumoOptions, Traffic, Turn, TurnRatios,
 };
 pub use spread::Spread;

@@ -84,7 +84,7 @@ impl Scenario {
         };
         let monitor = validate_agents::monitor(&spec.monitor, cast)?;
         let deviations = validate_agents::deviations(&spec.deviations, cast, duration_s)?;
-        let ood_onset_s = validate_agents::ood_onset(spec.ood.onset_s, duration_s)?;
+        let ood_onset = validate_agents::ood_onset(&spec.ood, &source, duration_s)?;
         let backends = validate_backend::backends(&spec.backend, step_s, &source)?;
         let perception = crate::perception::perception(spec.perception.as_ref())?;
         Ok(Scenario {
@@ -97,7 +97,7 @@ impl Scenario {
             source,
             monitor,
             deviations,
-            ood_onset_s,
+            ood_onset,
             backends,
             perception,
         })

@@ -26,7 +26,7 @@ pub struct Scenario {
     pub(crate) source: Source,
     pub(crate) monitor: Monitor,
     pub(crate) deviations: Vec<Deviation>,
-    pub(crate) ood_onset_s: Option<f64>,
+    pub(crate) ood_onset: Option<OodOnset>,
     pub(crate) backends: BackendOptions,
     pub(crate) perception: Perception,
 }
@@ -96,9 +96,22 @@ impl Scenario {
     pub fn deviations(&self) -> &[Deviation] {
         &self.deviations
     }
-    /// Ground-truth onset of out-of-distribution driving, if the scenario has one.
+    /// Ground-truth onset of out-of-distribution driving at a fixed time, if the
+    /// scenario has one (`None` too for an onset derived from the world: see
+    /// [`Scenario::ood_onset`]).
     pub fn ood_onset_s(&self) -> Option<f64> {
-        self.ood_onset_s
+        match self.ood_onset {
+            Some(OodOnset::At(t)) => Some(t),
+            _ => None,
+        }
+    }
+    /// Ground-truth onset of out-of-distribution driving, fixed or derived.
+    pub fn ood_onset(&self) -> Option<OodOnset> {
+        self.ood_onset
+    }
+    /// Whether the scenario has out-of-distribution driving (an onset of either kind).
+    pub fn is_ood(&self) -> bool {
+        self.ood_onset.is_some()
     }
     /// Options for specific backends (`[backend.native]`, `[backend.sumo]`,
     /// `[backend.highway_env]`), validated.
@@ -212,6 +225,19 @@ impl Turn {
             Turn::Right => "right",
         }
     }
+}
+
+/// When out-of-distribution driving begins.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OodOnset {
+    /// At this time.
+    At(f64),
+    /// When the intersection first shapes the motion of a watched agent: the
+    /// first frame in which an agent the monitor watches is in the box, or on its
+    /// approach within its decision distance of the stop line (where a driver
+    /// slows for a turn or stops without the right of way). Derived from the world
+    /// as it runs (`sim::onset`), so it differs from seed to seed.
+    Junction,
 }
 
 /// The road layout. Lane 0 is the rightmost lane; traffic drives on the right.
@@ -741,8 +767,10 @@ impl fmt::Display for Scenario {
             f,
             "{} deviation(s), OOD onset {}",
             self.deviations.len(),
-            match self.ood_onset_s {
-                Some(t) => format!("{t} s"),
+            match self.ood_onset {
+                Some(OodOnset::At(t)) => format!("{t} s"),
+                Some(OodOnset::Junction) =>
+                    "when the junction shapes a watched agent's motion".to_owned(),
                 None => "none".to_owned(),
             }
         )?;

@@ -304,8 +304,11 @@ pub struct DeviationSpec {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OodSpec {
-    /// Ground-truth onset; absent for an in-distribution scenario.
+    /// Ground-truth onset at a fixed time; absent for an in-distribution scenario.
     pub onset_s: Option<f64>,
+    /// Ground-truth onset derived from the world as it runs, instead of
+    /// `onset_s`: `"junction"`.
+    pub onset: Option<String>,
 }
 
 /// `[backend.*]`: options for specific backends, one table per backend. A backend

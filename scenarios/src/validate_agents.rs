@@ -6,7 +6,8 @@ use crate::error::Invalid;
 use crate::scenario::{
     Arm, Deviation, DeviationKind, Ego, Monitor, PlacedAgent, Placement, Road, Side, Turn,
 };
-use crate::spec::{AgentSpec, DeviationSpec, EgoSpec, MonitorSpec};
+use crate::scenario::{OodOnset, Source};
+use crate::spec::{AgentSpec, DeviationSpec, EgoSpec, MonitorSpec, OodSpec};
 
 const ARMS: [(&str, Arm); 4] = [
     ("west", Arm::West),
@@ -456,13 +457,36 @@ pub(crate) fn deviations(
     Ok(out)
 }
 
-pub(crate) fn ood_onset(onset_s: Option<f64>, duration_s: f64) -> Check<Option<f64>> {
-    match onset_s {
-        None => Ok(None),
-        Some(t) if t.is_finite() && (0.0..duration_s).contains(&t) => Ok(Some(t)),
-        Some(t) => Err(Invalid::new(
+pub(crate) fn ood_onset(
+    ood: &OodSpec,
+    source: &Source,
+    duration_s: f64,
+) -> Check<Option<OodOnset>> {
+    match (ood.onset_s, ood.onset.as_deref()) {
+        (Some(_), Some(_)) => Err(Invalid::new(
+            "ood.onset",
+            "give a fixed onset (onset_s) or a derived one (onset), not both",
+        )),
+        (None, None) => Ok(None),
+        (Some(t), None) if t.is_finite() && (0.0..duration_s).contains(&t) => {
+            Ok(Some(OodOnset::At(t)))
+        }
+        (Some(t), None) => Err(Invalid::new(
             "ood.onset_s",
             format!("must be in the run, from 0 to before {duration_s} s (got {t})"),
+        )),
+        (None, Some("junction")) => match source {
+            Source::Simulated(w) if !matches!(w.road, Road::Straight(_)) => {
+                Ok(Some(OodOnset::Junction))
+            }
+            _ => Err(Invalid::new(
+                "ood.onset",
+                "\"junction\" needs a simulated road with an intersection",
+            )),
+        },
+        (None, Some(other)) => Err(Invalid::new(
+            "ood.onset",
+            format!("unknown derived onset `{other}` (expected \"junction\")"),
         )),
     }
 }

@@ -45,6 +45,7 @@ pub mod junction;
 mod kind;
 mod native;
 pub mod network;
+pub mod onset;
 pub mod perception;
 pub mod replay;
 pub mod run;

@@ -13,6 +13,17 @@ pub type LaneIndex = usize;
 /// the crossing road to give the half size of the intersection box.
 pub const STOP_LINE_SETBACK_M: f64 = 6.0;
 
+/// Half the side of the square intersection box of `road`, centred at the
+/// origin (`None` for a road without an intersection).
+pub fn junction_half_size_m(road: &Road) -> Option<f64> {
+    let (n, w) = match road {
+        Road::Straight(_) => return None,
+        Road::Intersection(r) => (r.lanes, r.lane_width_m),
+        Road::StraightToIntersection(r) => (r.lanes, r.lane_width_m),
+    };
+    Some(f64::from(n) * w + STOP_LINE_SETBACK_M)
+}
+
 /// Largest lateral acceleration drivers accept in turns; sets connector speeds.
 pub const TURN_LATERAL_ACCEL_MPS2: f64 = 2.5;
 
@@ -192,6 +203,7 @@ impl Network {
         highway_m: Option<f64>,
         clearance_m: f64,
     ) {
+        // The box of `junction_half_size_m`.
         let h = f64::from(n) * w + STOP_LINE_SETBACK_M;
         let mut approaches = Vec::new(); // (arm, lane index i, lane)
         let mut exits = std::collections::HashMap::new();

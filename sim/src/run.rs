@@ -44,7 +44,8 @@ pub struct RunSummary {
     pub agents_seen: usize,
     /// Deviations, in order.
     pub deviations: Vec<AppliedDeviation>,
-    /// Ground-truth OOD onset from the scenario.
+    /// Ground-truth OOD onset: the scenario's fixed time, or the first frame
+    /// that reached its derived onset (`None` when none did).
     pub ood_onset_s: Option<f64>,
 }
 
@@ -98,11 +99,13 @@ where
     let starts = deviation_steps(scenario);
     let mut applied = Vec::new();
     let mut seen = BTreeSet::new();
+    let mut onset = crate::onset::OnsetWatch::new(scenario);
     let mut frames = 0;
     for step in 0..=steps {
         if step % per_frame == 0 {
             let frame = backend.frame();
             seen.extend(frame.agents.iter().map(|a| a.id));
+            onset.observe(frame);
             on_frame(frames, frame, backend).map_err(|source| RunError::Consumer {
                 frame: frames,
                 source,
@@ -139,6 +142,6 @@ where
         duration_s: steps as f64 * step_s,
         agents_seen: seen.len(),
         deviations: applied,
-        ood_onset_s: scenario.ood_onset_s(),
+        ood_onset_s: onset.onset_s(),
     })
 }

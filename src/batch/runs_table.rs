@@ -142,6 +142,7 @@ mod tests {
             alarm_minus_onset_frames: None,
             human_from_s: (handover != Handover::Never).then_some(43.5),
             takeover_s: 2.5,
+            onset_s: Some(40.0),
             false_handover: false,
             duration_s: 90.0,
         };

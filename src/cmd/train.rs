@@ -54,7 +54,7 @@ pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
         bail!("--runs must be at least 1");
     }
     let scenario = scenarios::resolve(&args.scenario)?;
-    if scenario.ood_onset_s().is_some() {
+    if scenario.is_ood() {
         bail!(
             "`{}` has an OOD onset; learned predictors are trained on in-distribution scenarios only",
             scenario.name()

@@ -73,7 +73,7 @@ pub struct Settings {
 pub fn run(settings: &Settings) -> anyhow::Result<Report> {
     let id = scenarios::resolve(&settings.id)?;
     let ood = scenarios::resolve(&settings.ood)?;
-    if id.ood_onset_s().is_some() {
+    if id.is_ood() {
         bail!(
             "`{}` has an OOD onset: the in-distribution reference must have none",
             id.name()
@@ -85,7 +85,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
              table (and --id-scenario one for the in-distribution errors)"
         );
     }
-    if ood.ood_onset_s().is_none() {
+    if !ood.is_ood() {
         bail!(
             "`{}` has no OOD onset: the post-change pool and the closed-loop delays need one",
             ood.name()
@@ -463,7 +463,7 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
         frame_step_s: ood.sampling().frame_step_s,
         detectors,
         outcomes,
-        fig8_ood: (ood.ood_onset_s(), first.and_then(mix)),
+        fig8_ood: (first.and_then(|r| r.onset_s), first.and_then(mix)),
         fig8_id_alarm_s: mix(&loops.id),
     }
 }

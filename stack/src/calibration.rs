@@ -9,6 +9,7 @@ use detector::{
 };
 use predict::{Errors, Metric, PredictError, Predictor};
 use scenarios::Scenario;
+use sim::onset::OnsetWatch;
 
 use crate::monitor::{DetectorSlot, Monitor, MonitorConfig};
 use crate::samples::record_frames;
@@ -110,16 +111,15 @@ pub fn pools_from_frames(
             .map(|d| d.time_s + d.duration_s + lag_s)
             .reduce(f64::max);
         let mut monitor = Monitor::new(predictor, config.clone()).perceiving(seeded);
+        let mut onset = OnsetWatch::new(seeded);
         // (agent, after the onset) → index of its stream in this run.
         let mut open: std::collections::BTreeMap<(u32, bool), usize> = Default::default();
         for frame in frames {
+            let after = onset.observe(frame).is_some();
             let step = monitor.observe(frame)?;
             if !reached(step.time_s, config.settle_s) {
                 continue;
             }
-            let after = seeded
-                .ood_onset_s()
-                .is_some_and(|o| reached(step.time_s, o));
             if after && post_end_s.is_some_and(|end| past(step.time_s, end)) {
                 continue;
             }

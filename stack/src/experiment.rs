@@ -247,7 +247,6 @@ pub fn run_experiment(
         perturbations: perturbation_plans(scenario, config, metric),
         settle_s: config.settle_s,
     };
-    let onset_s = scenario.ood_onset_s();
     let frame_step_s = scenario.sampling().frame_step_s;
     // The monitored run, recorded, then the two comparison runs.
     let mut world = backend()?;
@@ -272,6 +271,10 @@ pub fn run_experiment(
         )?);
     }
     let stream = rec.rows;
+    // A derived onset is the one the monitored run reached (a replay's is fixed).
+    let onset_s = outcomes
+        .first()
+        .map_or(scenario.ood_onset_s(), |o: &Outcome| o.onset_s);
     let onset_frame = onset_s.map(|o| (o / frame_step_s).round() as i64);
     let detectors = calibration
         .detectors

@@ -49,7 +49,7 @@ impl Policy for ReportAlarms {
         &mut self,
         _backend: &B,
         _frame: &Frame,
-        _onset_seen: bool,
+        _onset_s: Option<f64>,
         _recorder: &mut dyn Recorder,
     ) -> Result<Option<EgoCommand>, LoopError> {
         Ok(None)

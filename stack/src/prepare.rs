@@ -150,13 +150,10 @@ pub fn limits_of(
     let seeded = reference.clone().with_seed(CALIBRATION_SEED);
     let frames = record_frames(backends.make(backend)?.as_mut(), &seeded)
         .with_context(|| format!("running `{}`", reference.name()))?;
+    let onset_s = sim::onset::OnsetWatch::of_frames(&seeded, &frames);
     let frames = sim::perception::observe_run(&seeded, &frames);
     let horizon_s = s.future_frames as f64 * s.frame_step_s;
-    let before_onset = |made_s: f64| {
-        reference
-            .ood_onset_s()
-            .is_none_or(|onset| made_s + horizon_s < onset)
-    };
+    let before_onset = |made_s: f64| onset_s.is_none_or(|onset| made_s + horizon_s < onset);
     let samples = windows(&tracks(&frames), s.history_frames, s.future_frames, 1)
         .into_iter()
         .filter(|w| before_onset(w.made_s))

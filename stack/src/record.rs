@@ -35,8 +35,9 @@ pub struct RunInfo {
     pub steps_per_frame: u64,
     /// Frames between a prediction and its score (`L_O`).
     pub future_frames: usize,
-    /// The scenario's ground-truth OOD onset.
-    pub ood_onset_s: Option<f64>,
+    /// The scenario's ground-truth OOD onset (a derived one is reported as an
+    /// [`Event::OodOnset`] when the run reaches it).
+    pub ood_onset: Option<scenarios::OodOnset>,
     /// Length of the takeover transition (this run's draw).
     pub takeover_s: f64,
     /// The agents the scenario singles out: its monitored target and the agents

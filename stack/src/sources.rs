@@ -8,7 +8,7 @@
 //! substitution.
 
 use anyhow::bail;
-use scenarios::Scenario;
+use scenarios::{OodOnset, Scenario};
 use sim::BackendKind;
 
 /// The scenario whose monitored errors make the pre-change pool.
@@ -83,14 +83,16 @@ pub struct References {
     pub id: Scenario,
     /// Its errors after its onset make the post-change pool.
     pub ood: Scenario,
-    /// Whether both are the scenario under test (a replay with an onset and no
-    /// reference given), whose errors are then collected once.
+    /// Whether both are the scenario under test (a replay with an onset, or a
+    /// scenario with a derived onset, and no reference given), whose errors are
+    /// then collected once.
     pub same: bool,
 }
 
 /// The references for `scenario`: `id` and `ood` when given; otherwise
-/// [`ID_REFERENCE`] (a replay with an onset: the recording before it) and the
-/// scenario itself when it has an onset ([`OOD_REFERENCE`] when it has none).
+/// [`ID_REFERENCE`] (a replay with an onset, or a scenario with a derived onset:
+/// the scenario itself before it, on the same road) and the scenario itself when
+/// it has an onset ([`OOD_REFERENCE`] when it has none).
 ///
 /// # Errors
 /// A replay without an onset and without `id`: in-distribution errors of the same
@@ -100,12 +102,16 @@ pub fn references(
     id: Option<Scenario>,
     ood: Option<Scenario>,
 ) -> anyhow::Result<References> {
-    let onset = scenario.ood_onset_s().is_some();
+    let onset = scenario.is_ood();
     let replay = scenario.replay().is_some();
-    let same = id.is_none() && ood.is_none() && replay && onset;
+    // A derived onset splits each run into in-distribution driving on the same
+    // road and what follows: the scenario is its own reference.
+    let derived = scenario.ood_onset() == Some(OodOnset::Junction);
+    let own = onset && (replay || derived);
+    let same = id.is_none() && ood.is_none() && own;
     let id = match id {
         Some(id) => id,
-        None if replay && onset => scenario.clone(),
+        None if own => scenario.clone(),
         None if replay => bail!(
             "replay `{}` has no OOD onset, so no part of it is known to be in-distribution \
              apart from the data under test: give an in-distribution reference with \

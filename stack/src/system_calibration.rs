@@ -36,11 +36,11 @@ use sim::BackendKind;
 pub use crate::handover_rate::{MeasuredRate, SystemThreshold, poisson_ci95};
 
 use crate::backends::BackendFactory;
-use crate::closed_loop::{Handover, closed_loop};
+use crate::closed_loop::closed_loop_in_distribution;
 use crate::experiment::ExperimentConfig;
 use crate::monitor::{DetectorSlot, Monitor, MonitorConfig, MonitorStep, Watch};
 use crate::open_loop::open_loop;
-use crate::record::Recorder;
+use crate::record::{Event, Recorder};
 
 /// Seconds per hour.
 const HOUR_S: f64 = 3600.0;
@@ -156,10 +156,25 @@ impl SystemSpec {
 struct EnvelopeRecorder {
     largest: Vec<f64>,
     envelopes: Vec<Envelope>,
+    /// Whether the run has reached an onset (a reference with a derived onset is
+    /// in-distribution only before it).
+    ended: bool,
 }
 
 impl Recorder for EnvelopeRecorder {
+    fn event(&mut self, time_s: f64, event: &Event) {
+        if *event == Event::OodOnset && !self.ended {
+            self.ended = true;
+            for e in &mut self.envelopes {
+                e.end_s = time_s.max(e.listen_from_s);
+            }
+        }
+    }
+
     fn monitor(&mut self, time_s: f64, step: &MonitorStep) {
+        if self.ended {
+            return;
+        }
         for u in &step.updates {
             if u.statistic > self.largest[u.slot] {
                 self.largest[u.slot] = u.statistic;
@@ -187,7 +202,8 @@ pub struct ReferenceRuns<'a> {
 /// Runs `reference` from each of `seeds` as the monitor runs in an experiment —
 /// in closed loop without a handover, the ego driven by the automated driver, or
 /// open loop for a recording — with `config`'s detectors (thresholds ignored) and
-/// returns, per run, one envelope per slot.
+/// returns, per run, one envelope per slot. A run that reaches an onset (a
+/// reference with a derived onset) ends its envelopes there.
 ///
 /// # Errors
 /// A run or a prediction that fails.
@@ -213,14 +229,14 @@ pub fn envelopes(
                     };
                     slots
                 ],
+                ended: false,
             };
             let mut world = runs.backends.make(runs.backend)?;
             let ran = if seeded.simulated().is_some() {
-                closed_loop(
+                closed_loop_in_distribution(
                     world.as_mut(),
                     &seeded,
                     &mut monitor,
-                    Handover::Never,
                     loop_config,
                     &mut recorder,
                 )

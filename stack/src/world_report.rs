@@ -7,24 +7,34 @@ use std::collections::HashSet;
 use scenarios::Scenario;
 use sim::backend::{BackendError, TrafficBackend};
 use sim::frame::{AgentId, Frame};
+use sim::onset::OnsetWatch;
 
 use crate::record::{Event, Recorder};
 
-/// The agents announced so far and whether the onset was reached.
-#[derive(Debug, Default)]
+/// The agents announced so far and the watch for the onset.
+#[derive(Debug)]
 pub(crate) struct WorldReport {
     seen: HashSet<AgentId>,
-    onset_seen: bool,
+    onset: OnsetWatch,
 }
 
 impl WorldReport {
-    /// Reports `frame` of `backend`: new agents with their sizes, the frame, and the
-    /// onset of `scenario` the first time a frame reaches it.
+    /// Nothing reported yet of a run of `scenario`.
+    pub(crate) fn new(scenario: &Scenario) -> Self {
+        Self {
+            seen: HashSet::new(),
+            onset: OnsetWatch::new(scenario),
+        }
+    }
+
+    /// Reports `frame` of `backend` (`monitor_frame` when the monitor observes it
+    /// too): new agents with their sizes, the frame, and the onset the first time
+    /// a frame reaches it.
     pub(crate) fn frame<B: TrafficBackend + ?Sized>(
         &mut self,
         backend: &B,
         frame: &Frame,
-        scenario: &Scenario,
+        monitor_frame: bool,
         recorder: &mut dyn Recorder,
     ) {
         for a in &frame.agents {
@@ -35,18 +45,15 @@ impl WorldReport {
             }
         }
         recorder.frame(frame);
-        if let Some(onset) = scenario.ood_onset_s()
-            && !self.onset_seen
-            && scenarios::time::reached(frame.time_s, onset)
-        {
-            self.onset_seen = true;
+        let before = self.onset.onset_s();
+        if before.is_none() && self.onset.observe_step(frame, monitor_frame).is_some() {
             recorder.event(frame.time_s, &Event::OodOnset);
         }
     }
 
-    /// Whether a reported frame has reached the onset.
-    pub(crate) fn onset_seen(&self) -> bool {
-        self.onset_seen
+    /// The ground-truth onset, once a reported frame has reached it.
+    pub(crate) fn onset_s(&self) -> Option<f64> {
+        self.onset.onset_s()
     }
 }
 

@@ -9,7 +9,53 @@ use stack::closed_loop::{Handover, LoopConfig, Outcome, closed_loop};
 use stack::monitor::{Monitor, MonitorConfig, Watch};
 use stack::record::NullRecorder;
 
+/// A busy junction reached within seconds: a short west arm for the ego, who
+/// turns left across traffic from every arm.
+const BUSY_JUNCTION: &str = r#"
+[scenario]
+name = "busy-junction"
+description = "a busy four-way intersection the ego reaches at once"
+seed = 4
+duration_s = 60.0
+[sampling]
+preset = "apolloscape"
+[road]
+layout = "intersection"
+lanes = 1
+arm_length_m = 150.0
+speed_limit_mps = 13.0
+[traffic]
+vehicles = 12
+inflow_vph = 200.0
+desired_speed_mps = { mean = 12.0, std = 1.0 }
+turns = { left = 0.25, straight = 0.5, right = 0.25 }
+[traffic.driver]
+time_headway_s = { min = 0.8, max = 2.2 }
+max_accel_mps2 = { min = 1.0, max = 2.5 }
+comfort_decel_mps2 = { min = 1.5, max = 3.0 }
+accel_noise_mps2 = 1.2
+accel_noise_s = 6.0
+reaction_s = { min = 0.5, max = 1.2 }
+[ego]
+arm = "west"
+lane = 0
+position_m = 60.0
+speed_mps = 10.0
+desired_speed_mps = 12.0
+turn = "left"
+[monitor]
+radius_m = 40.0
+[ood]
+onset_s = 0.0
+[perception]
+position_noise_m = { min = 0.05, max = 0.5 }
+correlation_s = 0.3
+"#;
+
 fn scenario(name: &str) -> scenarios::Scenario {
+    if name == "busy-junction" {
+        return scenarios::Scenario::from_toml_str(BUSY_JUNCTION, "busy-junction").unwrap();
+    }
     scenarios::builtin(name).unwrap().load().unwrap()
 }
 
@@ -69,25 +115,20 @@ fn collided(
 
 #[test]
 fn a_predictor_blind_to_crossing_traffic_sends_the_ego_into_conflicts() {
-    let sampling = *scenario("intersection-ood").sampling();
+    let sampling = *scenario("busy-junction").sampling();
     let (l_i, l_o) = (sampling.history_frames, sampling.future_frames);
     let cv = ConstantVelocity::new(l_i, l_o).unwrap();
     let standing = Standing(l_i, l_o);
     let seeds = 1..=100;
-    let with_cv = collided("intersection-ood", seeds.clone(), &cv, Handover::Never);
-    let blind = collided(
-        "intersection-ood",
-        seeds.clone(),
-        &standing,
-        Handover::Never,
-    );
+    let with_cv = collided("busy-junction", seeds.clone(), &cv, Handover::Never);
+    let blind = collided("busy-junction", seeds.clone(), &standing, Handover::Never);
     assert!(
         blind >= with_cv + 10,
         "runs with a collision: {blind} expecting everyone to stand, {with_cv} with cv"
     );
     // The simulator's own driver, handed control at the start, takes the right of
     // way as every simulated driver does.
-    let human = collided("intersection-ood", seeds, &standing, Handover::Oracle);
+    let human = collided("busy-junction", seeds, &standing, Handover::Oracle);
     assert!(human < blind, "{human} with the human vs {blind}");
 }
 

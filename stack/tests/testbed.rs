@@ -20,10 +20,22 @@ fn frames(name: &str, seed: u64) -> Vec<Frame> {
 }
 
 fn data(name: &str, seeds: std::ops::Range<u64>) -> Dataset {
+    data_split(name, seeds, false)
+}
+
+/// The prediction windows of `name`'s runs from `seeds` made before its onset
+/// (`after`: from the onset on); all of them for a scenario without one.
+fn data_split(name: &str, seeds: std::ops::Range<u64>, after: bool) -> Dataset {
     let s = scenario(name);
     let (l_i, l_o) = (s.sampling().history_frames, s.sampling().future_frames);
     let samples = seeds
-        .flat_map(|seed| windows(&tracks(&frames(name, seed)), l_i, l_o, 2))
+        .flat_map(|seed| {
+            let frames = frames(name, seed);
+            let onset = sim::onset::OnsetWatch::of_frames(&s.clone().with_seed(seed), &frames);
+            windows(&tracks(&frames), l_i, l_o, 2)
+                .into_iter()
+                .filter(move |w| onset.is_none_or(|o| (w.made_s >= o) == after))
+        })
         .map(|w| w.sample)
         .collect();
     Dataset::new(samples, l_i, l_o).unwrap()
@@ -78,7 +90,11 @@ fn the_monitor_never_reads_a_future_frame() {
 fn learned_predictors_beat_constant_velocity_in_distribution_and_degrade_out_of_it() {
     let train = data("straight-id", 1..3);
     let id = data("straight-id", 50..53);
-    let ood = data("intersection-ood", 50..53);
+    // The same road before and after the junction starts to shape the traffic.
+    let (approach, junction) = (
+        data_split("intersection-ood", 50..56, false),
+        data_split("intersection-ood", 50..56, true),
+    );
     let cv = ConstantVelocity::new(train.history_len(), train.horizon()).unwrap();
     let ridge = Ridge::fit(&train, 1e-2).unwrap();
     let (gru, _) = predict::Gru::fit(
@@ -92,19 +108,24 @@ fn learned_predictors_beat_constant_velocity_in_distribution_and_degrade_out_of_
     .unwrap();
     let cv_id = id.mean_errors(&cv).unwrap().ade_m;
     for p in [&ridge as &dyn Predictor, &gru] {
-        let (on_id, on_ood) = (
-            id.mean_errors(p).unwrap().ade_m,
-            ood.mean_errors(p).unwrap().ade_m,
+        let on_id = id.mean_errors(p).unwrap().ade_m;
+        let (on_approach, on_junction) = (
+            approach.mean_errors(p).unwrap().ade_m,
+            junction.mean_errors(p).unwrap().ade_m,
         );
         assert!(
             on_id < cv_id,
             "{}: {on_id} vs constant velocity {cv_id}",
             p.name()
         );
-        // Observation noise is common to both, so the margin is modest (a tenth
-        // to a fifth on these seeds), not that of noise-free traffic (more than
-        // threefold).
-        assert!(on_ood > on_id, "{}: OOD {on_ood} vs ID {on_id}", p.name());
+        // Worse where the junction shapes the traffic than on the straight
+        // approach to it, if only by a few per cent: at these speeds the tracker's
+        // noise makes most of the error.
+        assert!(
+            on_junction > on_approach,
+            "{}: at the junction {on_junction} vs on its approach {on_approach}",
+            p.name()
+        );
     }
 }
 
@@ -226,7 +247,7 @@ fn a_handover_at_the_onset_prevents_harm_and_the_recorder_sees_the_monitored_run
     assert_eq!(info.slots[0].detector, detector::DetectorKind::Mix);
     assert_eq!(info.slots[0].threshold, calibration.detectors[0].threshold);
     assert_eq!(info.handover_slot, Some(0));
-    assert_eq!(info.ood_onset_s, ood.ood_onset_s());
+    assert_eq!(info.ood_onset, ood.ood_onset());
     assert_eq!(info.takeover_s, monitor.takeover_s);
     assert_eq!(info.future_frames, ood.sampling().future_frames);
     assert!(!info.road.is_empty() && info.road.iter().all(|l| l.len() >= 2));

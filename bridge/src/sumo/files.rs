@@ -317,8 +317,8 @@ mod tests {
             .lines()
             .find(|l| l.contains(r#"<vehicle id="0""#))
             .unwrap();
-        // Rear at 60 m, length 4.6 m: the front at 64.6 m; left turn from the west.
-        assert!(ego.contains(r#"departPos="64.600""#), "{ego}");
+        // Rear at 25 m, length 4.6 m: the front at 29.6 m; left turn from the west.
+        assert!(ego.contains(r#"departPos="29.600""#), "{ego}");
         assert!(
             ego.contains(r#"edges="in_west out_north runout_north""#),
             "{ego}"

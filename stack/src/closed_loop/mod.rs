@@ -48,17 +48,44 @@ pub fn closed_loop<B: TrafficBackend + ?Sized>(
     config: &LoopConfig,
     recorder: &mut dyn Recorder,
 ) -> Result<Outcome, LoopError> {
-    let Some(simulated) = scenario.simulated() else {
-        return Err(LoopError::Backend(BackendError::Unsupported {
+    let simulated = simulated_or_refuse(backend, scenario)?;
+    let mut policy = ClosedLoop::new(scenario, simulated, handover, config);
+    stepping::run(backend, scenario, monitor, &mut policy, recorder)?;
+    Ok(policy.outcome())
+}
+
+/// Runs `scenario` as [`closed_loop`] does without a handover, but only until
+/// its onset: the in-distribution part of a scenario with a derived onset
+/// (all of a scenario without one).
+///
+/// # Errors
+/// As [`closed_loop`].
+pub fn closed_loop_in_distribution<B: TrafficBackend + ?Sized>(
+    backend: &mut B,
+    scenario: &Scenario,
+    monitor: &mut Monitor<'_>,
+    config: &LoopConfig,
+    recorder: &mut dyn Recorder,
+) -> Result<Outcome, LoopError> {
+    let simulated = simulated_or_refuse(backend, scenario)?;
+    let mut policy = ClosedLoop::new(scenario, simulated, Handover::Never, config).until_onset();
+    stepping::run(backend, scenario, monitor, &mut policy, recorder)?;
+    Ok(policy.outcome())
+}
+
+/// The simulated world of `scenario`, or the refusal of a replay.
+fn simulated_or_refuse<'a, B: TrafficBackend + ?Sized>(
+    backend: &B,
+    scenario: &'a Scenario,
+) -> Result<&'a scenarios::Simulated, LoopError> {
+    scenario.simulated().ok_or_else(|| {
+        LoopError::Backend(BackendError::Unsupported {
             backend: backend.name(),
             reason: format!(
                 "scenario `{}` replays recorded traffic, which cannot react to a commanded \
                  ego: it runs open loop only",
                 scenario.name()
             ),
-        }));
-    };
-    let mut policy = ClosedLoop::new(scenario, simulated, handover, config);
-    stepping::run(backend, scenario, monitor, &mut policy, recorder)?;
-    Ok(policy.outcome())
+        })
+    })
 }

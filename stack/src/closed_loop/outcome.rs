@@ -32,6 +32,10 @@ pub struct Outcome {
     /// seed). Files written before it was recorded read as 0.
     #[serde(default)]
     pub takeover_s: f64,
+    /// The ground-truth onset as the run reached it (a derived onset differs
+    /// between runs; `None` when the run never reached one).
+    #[serde(default)]
+    pub onset_s: Option<f64>,
     /// Whether the handover came during in-distribution driving (before the onset,
     /// or in a scenario with none).
     pub false_handover: bool,

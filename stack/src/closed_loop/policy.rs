@@ -30,6 +30,8 @@ pub(super) struct ClosedLoop {
     automated: Automated,
     human: Human,
     measures: Measures,
+    /// Whether the run ends at the onset.
+    until_onset: bool,
 }
 
 impl ClosedLoop {
@@ -51,13 +53,22 @@ impl ClosedLoop {
                 length_m: simulated.ego.length_m,
                 width_m: simulated.ego.width_m,
             },
-            onset_s: scenario.ood_onset_s(),
+            onset_s: None,
             frame_step_s,
             duration_s: scenario.steps() as f64 * step_s,
             takeover: Takeover::new(handover, config.takeover_for(scenario.seed())),
             automated: Automated::new(config.automated, desired, frame_step_s),
             human: Human::new(config),
             measures: Measures::new(step_s, config.hard_brake_mps2),
+            until_onset: false,
+        }
+    }
+
+    /// The same run, ending at the onset.
+    pub(super) fn until_onset(self) -> Self {
+        Self {
+            until_onset: true,
+            ..self
         }
     }
 
@@ -78,6 +89,7 @@ impl ClosedLoop {
             alarm_minus_onset_frames: alarm.zip(onset_frame).map(|((_, f), o)| f as i64 - o),
             human_from_s: self.takeover.human_from_s,
             takeover_s: self.takeover.takeover_s,
+            onset_s,
             false_handover: before_onset(alarm_s, onset_s),
             duration_s: self.duration_s,
         }
@@ -87,6 +99,10 @@ impl ClosedLoop {
 impl Policy for ClosedLoop {
     fn handover(&self) -> Handover {
         self.handover
+    }
+
+    fn ends_at_onset(&self) -> bool {
+        self.until_onset
     }
 
     fn takeover_s(&self) -> f64 {
@@ -103,10 +119,13 @@ impl Policy for ClosedLoop {
         &mut self,
         backend: &B,
         frame: &Frame,
-        onset_seen: bool,
+        onset_s: Option<f64>,
         recorder: &mut dyn Recorder,
     ) -> Result<Option<EgoCommand>, LoopError> {
-        let control = self.takeover.control(frame.time_s, onset_seen, recorder);
+        self.onset_s = self.onset_s.or(onset_s);
+        let control = self
+            .takeover
+            .control(frame.time_s, onset_s.is_some(), recorder);
         let sizes = |id| backend.agent_size(id);
         let scene = Scene::new(
             frame,

@@ -48,7 +48,7 @@ impl Takeover {
 
     /// Who drives at `time_s`. Under the oracle policy the first step that has
     /// seen the onset (`onset_seen`) is the alarm; the human drives from the end
-    /// of the takeover window, reported the first time.
+    /// of the takeover time, reported the first time.
     pub(super) fn control(
         &mut self,
         time_s: f64,

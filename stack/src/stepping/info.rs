@@ -34,7 +34,7 @@ pub(super) fn run_info<B: TrafficBackend + ?Sized>(
         frame_step_s: scenario.sampling().frame_step_s,
         steps_per_frame: scenario.steps_per_frame(),
         future_frames: scenario.sampling().future_frames,
-        ood_onset_s: scenario.ood_onset_s(),
+        ood_onset: scenario.ood_onset(),
         takeover_s,
         targets,
         slots: watched

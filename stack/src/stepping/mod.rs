@@ -25,12 +25,18 @@ pub(crate) trait Policy {
     /// The takeover window the recorder is told of.
     fn takeover_s(&self) -> f64;
 
+    /// Whether the run ends once it has reached the onset (`false`: it runs to
+    /// the end of the scenario).
+    fn ends_at_onset(&self) -> bool {
+        false
+    }
+
     /// Takes what the monitor produced on the monitor frame at `time_s` (the
     /// recorder has been told already).
     fn observed(&mut self, time_s: f64, step: &MonitorStep, recorder: &mut dyn Recorder);
 
-    /// Acts on `frame` of `backend`, every step after the monitor; `onset_seen`
-    /// says whether a frame has reached the ground-truth onset. Returns the ego
+    /// Acts on `frame` of `backend`, every step after the monitor; `onset_s` is
+    /// the ground-truth onset once a frame has reached it. Returns the ego
     /// command, if any, for the step to come.
     ///
     /// # Errors
@@ -39,7 +45,7 @@ pub(crate) trait Policy {
         &mut self,
         backend: &B,
         frame: &Frame,
-        onset_seen: bool,
+        onset_s: Option<f64>,
         recorder: &mut dyn Recorder,
     ) -> Result<Option<EgoCommand>, LoopError>;
 }
@@ -63,18 +69,19 @@ pub(crate) fn run<B: TrafficBackend + ?Sized, P: Policy>(
     let (handover, takeover_s) = (policy.handover(), policy.takeover_s());
     let set_up = info::run_info(scenario, monitor, handover, takeover_s, &*backend);
     recorder.start(&set_up);
-    let mut report = WorldReport::default();
+    let mut report = WorldReport::new(scenario);
     for step in 0..=steps {
         let frame = backend.frame();
         let t = frame.time_s;
-        report.frame(&*backend, frame, scenario, recorder);
-        if step % per_frame == 0 {
+        let monitor_frame = step % per_frame == 0;
+        report.frame(&*backend, frame, monitor_frame, recorder);
+        if monitor_frame {
             let out = monitor.observe(frame)?;
             recorder.monitor(t, out);
             policy.observed(t, out, recorder);
         }
-        let command = policy.act(&*backend, frame, report.onset_seen(), recorder)?;
-        if step == steps {
+        let command = policy.act(&*backend, frame, report.onset_s(), recorder)?;
+        if step == steps || (policy.ends_at_onset() && report.onset_s().is_some()) {
             break;
         }
         start_deviations(backend, scenario, &starts, step, t, recorder)?;
