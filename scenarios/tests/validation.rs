@@ -336,6 +336,28 @@ fn onset_after_the_end() {
 }
 
 #[test]
+fn a_derived_onset_needs_an_intersection_and_no_fixed_one_beside_it() {
+    fails(
+        &format!("{BASE}\n[ood]\nonset = \"junction\"\n"),
+        "onset",
+        "ood.onset",
+        "needs a simulated road with an intersection",
+    );
+    fails(
+        &format!("{BASE}\n[ood]\nonset = \"junction\"\nonset_s = 5.0\n"),
+        "onset",
+        "ood.onset",
+        "not both",
+    );
+    fails(
+        &format!("{BASE}\n[ood]\nonset = \"roundabout\"\n"),
+        "onset",
+        "ood.onset",
+        "unknown derived onset `roundabout`",
+    );
+}
+
+#[test]
 fn duration_shorter_than_a_window() {
     fails(
         &with("duration_s = 60.0", "duration_s = 5.0"),
