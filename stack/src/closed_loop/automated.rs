@@ -59,7 +59,7 @@ impl Automated {
             desired_mps: self.desired_mps,
             size: scene.ego_size,
         };
-        match junction::hold_at_stop_line(crossing, ego, &self.idm, &self.expected(scene)) {
+        match junction::hold_at_stop_line(crossing, ego, &self.idm, || self.expected(scene)) {
             Some(stop) => follow.min(stop),
             None => follow,
         }

@@ -65,12 +65,13 @@ pub struct Ego {
 }
 
 /// The acceleration that stops the ego at the stop line of `junction`, when it
-/// must wait; `None` when it may go (or is committed, or not yet deciding).
+/// must wait for the road users `others()` expects; `None` when it may go (or is
+/// committed, or not yet deciding, in which case `others` is not called).
 pub fn hold_at_stop_line(
     junction: &JunctionAhead,
     ego: Ego,
     idm: &Idm,
-    others: &[Expected],
+    others: impl FnOnce() -> Vec<Expected>,
 ) -> Option<f64> {
     let d = junction.to_stop_line_m;
     let v = ego.speed_mps;
@@ -85,7 +86,7 @@ pub fn hold_at_stop_line(
     let front_at = |u: f64| earliest_time_s(d + u, v, idm.accel_mps2, v_max);
     let rear_at = |u: f64| earliest_time_s(d + u + ego.size.length_m, v, idm.accel_mps2, v_max);
     let until_s = rear_at(way.length_m) + GAP_MARGIN_S;
-    let conflict = others.iter().any(|o| {
+    let conflict = others().iter().any(|o| {
         samples(&o.positions, until_s).any(|(t, p, velocity)| {
             let Some((u, tangent)) = way.locate(p, (ego.size.width_m + o.size.width_m) / 2.0)
             else {
@@ -233,11 +234,13 @@ mod tests {
 
     #[test]
     fn the_ego_waits_for_crossing_traffic_expected_on_its_way_and_goes_without() {
-        assert!(hold_at_stop_line(&junction(), ego(), &idm(), &[]).is_none());
-        let stop = hold_at_stop_line(&junction(), ego(), &idm(), &[crossing(20.0, 10.0)]);
+        assert!(hold_at_stop_line(&junction(), ego(), &idm(), Vec::new).is_none());
+        let stop = hold_at_stop_line(&junction(), ego(), &idm(), || vec![crossing(20.0, 10.0)]);
         assert!(stop.is_some_and(|a| a < 0.0), "{stop:?}");
         // Far away and slow: through long before it arrives.
-        assert!(hold_at_stop_line(&junction(), ego(), &idm(), &[crossing(200.0, 5.0)]).is_none());
+        assert!(
+            hold_at_stop_line(&junction(), ego(), &idm(), || vec![crossing(200.0, 5.0)]).is_none()
+        );
     }
 
     #[test]
@@ -246,7 +249,7 @@ mod tests {
             size: CAR,
             positions: vec![(0.0, Point::new(5.0, 0.0)), (1.0, Point::new(12.0, 0.0))],
         };
-        assert!(hold_at_stop_line(&junction(), ego(), &idm(), &[ahead]).is_none());
+        assert!(hold_at_stop_line(&junction(), ego(), &idm(), || vec![ahead]).is_none());
     }
 
     #[test]
@@ -255,7 +258,7 @@ mod tests {
             size: CAR,
             positions: vec![(0.0, Point::new(8.0, 0.5))],
         };
-        assert!(hold_at_stop_line(&junction(), ego(), &idm(), &[standing]).is_some());
+        assert!(hold_at_stop_line(&junction(), ego(), &idm(), || vec![standing]).is_some());
     }
 
     #[test]
@@ -264,7 +267,7 @@ mod tests {
             to_stop_line_m: 60.0,
             ..junction()
         };
-        assert!(hold_at_stop_line(&far, ego(), &idm(), &[crossing(20.0, 10.0)]).is_none());
+        assert!(hold_at_stop_line(&far, ego(), &idm(), || vec![crossing(20.0, 10.0)]).is_none());
         let fast = Ego {
             speed_mps: 12.0,
             ..ego()
@@ -273,12 +276,12 @@ mod tests {
             to_stop_line_m: 5.0,
             ..junction()
         };
-        assert!(hold_at_stop_line(&close, fast, &idm(), &[crossing(20.0, 10.0)]).is_none());
+        assert!(hold_at_stop_line(&close, fast, &idm(), || vec![crossing(20.0, 10.0)]).is_none());
         let inside = JunctionAhead {
             to_stop_line_m: -2.0,
             ..junction()
         };
-        assert!(hold_at_stop_line(&inside, ego(), &idm(), &[crossing(20.0, 10.0)]).is_none());
+        assert!(hold_at_stop_line(&inside, ego(), &idm(), || vec![crossing(20.0, 10.0)]).is_none());
     }
 
     #[test]

@@ -127,13 +127,12 @@ impl Policy for ClosedLoop {
             .takeover
             .control(frame.time_s, onset_s.is_some(), recorder);
         let sizes = |id| backend.agent_size(id);
-        let scene = Scene::new(
-            frame,
-            self.ego_size,
-            &self.config,
-            &sizes,
-            backend.ego_junction(),
-        )?;
+        // Only the automated driver takes the right of way itself.
+        let junction = match control {
+            Control::Human => None,
+            Control::Automated | Control::Takeover => backend.ego_junction(),
+        };
+        let scene = Scene::new(frame, self.ego_size, &self.config, &sizes, junction)?;
         let command = match (control, self.takeover.human_from_s) {
             (Control::Human, Some(since_s)) => self.human.command(scene.time_s, since_s),
             _ => EgoCommand::Acceleration {

@@ -30,7 +30,8 @@ pub(super) struct Scene<'a> {
     pub(super) corridor: Corridor,
     /// The nearest perceived `(gap, speed along the corridor)` in it.
     pub(super) perceived: Option<(f64, f64)>,
-    /// The intersection ahead, when the backend knows it.
+    /// The intersection ahead, when the backend knows it and the automated
+    /// driver drives.
     pub(super) junction: Option<JunctionAhead>,
     /// The backend's size of an agent, if it knows it.
     sizes: &'a dyn Fn(AgentId) -> Option<Size>,
