@@ -1,4 +1,5 @@
-//! Time (or profile) one detector's `update` on a long pre-change stream.
+//! Time (or profile) one detector's `update` on a long pre-change stream, and
+//! beside it, in the same run, `run_into` over the whole stream at once.
 //!
 //! `cargo run --release -p detector --example update_speed -- [KIND [SAMPLES]]`
 //!
@@ -42,9 +43,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         best = best.min(started.elapsed().as_secs_f64());
     }
+    let mut best_run = f64::INFINITY;
+    for _ in 0..5 {
+        det.reset();
+        let started = Instant::now();
+        let mut out = Vec::with_capacity(xs.len());
+        det.run_into(black_box(&xs), &mut out);
+        black_box(&out);
+        best_run = best_run.min(started.elapsed().as_secs_f64());
+    }
     println!(
-        "{kind}: {:.2} ns per update ({} samples, fastest of 5 passes, {alarms} alarms)",
+        "{kind}: {:.2} ns per update, {:.2} ns per sample in run_into ({} samples, fastest of 5 passes each, {alarms} alarms)",
         best * 1e9 / samples as f64,
+        best_run * 1e9 / samples as f64,
         samples
     );
     Ok(())

@@ -137,6 +137,10 @@ pub struct Cusum {
 /// `ulp(REBASE)` ≈ 2e-13.
 const REBASE: f64 = 1024.0;
 
+/// Observations per block of [`Cusum::run_into`](Detector::run_into): a block's
+/// ratios and statistics (2 KiB each) stay in the L1 cache between the passes.
+const RUN_BLOCK: usize = 256;
+
 impl Cusum {
     /// CUSUM Mix: the mixtures themselves.
     ///
@@ -260,21 +264,57 @@ fn accumulate(sum: &mut f64, low: &mut f64, statistic: &mut f64, llr: f64) {
     }
 }
 
+/// The walk over a block of ratios, `walked[i]` the statistic after `ratios[i]`
+/// (NaN: skipped); returns how many were skipped. Kept out of line so that the
+/// walk's state stays in registers, away from the pressure of the ratios' loops.
+#[inline(never)]
+fn walk(state: (&mut f64, &mut f64, &mut f64), ratios: &[f64], walked: &mut [f64]) -> u64 {
+    let (sum, low, statistic) = state;
+    let (mut s, mut l, mut w) = (*sum, *low, *statistic);
+    let mut skipped = 0;
+    for (out, &r) in walked.iter_mut().zip(ratios) {
+        if r.is_nan() {
+            skipped += 1;
+        } else {
+            accumulate(&mut s, &mut l, &mut w, r);
+        }
+        *out = w;
+    }
+    (*sum, *low, *statistic) = (s, l, w);
+    skipped
+}
+
 impl Detector for Cusum {
-    /// The walk kept in registers over the whole slice.
+    /// Block by block: the block's log-likelihood ratios first (the Gaussian
+    /// quadratic's loop vectorises), then the walk over them with its state in
+    /// registers. The same arithmetic as [`update`](Detector::update), so the
+    /// same statistics bit for bit.
     fn run_into(&mut self, xs: &[f64], out: &mut Vec<f64>) -> bool {
         let (mut sum, mut low, mut statistic) = (self.sum, self.low, self.statistic);
         let mut skipped = 0;
-        let llr = &self.llr;
-        out.extend(xs.iter().map(|&e| {
-            let r = if e.is_finite() { llr.at(e) } else { f64::NAN };
-            if r.is_nan() {
-                skipped += 1;
-            } else {
-                accumulate(&mut sum, &mut low, &mut statistic, r);
+        let mut ratios = [0.0; RUN_BLOCK];
+        let mut walked = [0.0; RUN_BLOCK];
+        out.reserve(xs.len());
+        for block in xs.chunks(RUN_BLOCK) {
+            let ratios = &mut ratios[..block.len()];
+            let walked = &mut walked[..block.len()];
+            match &self.llr {
+                // `at`'s operations, spelled out so that the loop vectorises.
+                &LogLikelihoodRatio::Quadratic { a, b, c } => {
+                    for (r, &e) in ratios.iter_mut().zip(block) {
+                        let q = (a * e + b) * e + c;
+                        *r = if e.is_finite() { q } else { f64::NAN };
+                    }
+                }
+                llr @ LogLikelihoodRatio::Mixture { .. } => {
+                    for (r, &e) in ratios.iter_mut().zip(block) {
+                        *r = if e.is_finite() { llr.at(e) } else { f64::NAN };
+                    }
+                }
             }
-            statistic
-        }));
+            skipped += walk((&mut sum, &mut low, &mut statistic), ratios, walked);
+            out.extend_from_slice(walked);
+        }
         (self.sum, self.low, self.statistic) = (sum, low, statistic);
         self.skipped += skipped;
         !xs.is_empty() && self.alarmed()
