@@ -108,6 +108,14 @@ fn run_refuses_bad_stacks_with_one_line() {
             "invalid value 'mse' for '--metric",
         ),
         (
+            vec!["run", "straight-id", "--out", out, "--score-frames", "0"],
+            "score_frames (--score-frames): must be at least 1",
+        ),
+        (
+            vec!["run", "straight-id", "--out", out, "--score-frames", "7"],
+            "at most 6 can be scored, got 7",
+        ),
+        (
             vec![
                 "run",
                 "straight-id",

@@ -383,7 +383,8 @@ fn run_and_write(
         config.options().loop_config(),
         prepared.experiment.perturbation_limits,
         prepared.experiment.settle_s,
-    );
+    )
+    .with_score_frames(prepared.experiment.score_frames);
     let dir = run_dir(out, spec, names, k);
     let destination = record
         .then(|| crate::recording::file(dir.join(RECORDING)))

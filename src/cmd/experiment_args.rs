@@ -81,6 +81,11 @@ pub struct StackArgs {
     /// Hours of held-out in-distribution driving the thresholds are checked on.
     #[arg(long, value_name = "H", default_value_t = DEFAULTS.validation_hours)]
     pub validation_hours: f64,
+    /// Score each prediction on its first K predicted frames, as soon as their
+    /// truth has arrived: a scoring lag of K frames instead of the whole horizon
+    /// (at most the scenario's future_frames; default: all of them).
+    #[arg(long, value_name = "K")]
+    pub score_frames: Option<usize>,
 }
 
 impl StackArgs {
@@ -109,6 +114,7 @@ impl StackArgs {
             window: self.window,
             calibration_hours: self.calibration_hours,
             validation_hours: self.validation_hours,
+            score_frames: self.score_frames,
         };
         Ok(RunConfig::new(options)?)
     }

@@ -63,6 +63,7 @@ fn config(slots: Vec<DetectorSlot>) -> MonitorConfig {
         handover_slot: Some(0),
         perturbations: Vec::new(),
         settle_s: 0.0,
+        score_frames: None,
     }
 }
 

@@ -104,7 +104,8 @@ pub fn pools_from_frames(
         ..config.clone()
     };
     for (seeded, frames) in runs {
-        let lag_s = seeded.sampling().future_frames as f64 * seeded.sampling().frame_step_s;
+        let lag_frames = config.scored_frames(seeded.sampling().future_frames);
+        let lag_s = lag_frames as f64 * seeded.sampling().frame_step_s;
         let post_end_s = seeded
             .deviations()
             .iter()

@@ -188,6 +188,10 @@ pub struct RunOptions {
     pub calibration_hours: f64,
     /// Hours of held-out in-distribution driving the thresholds are checked on.
     pub validation_hours: f64,
+    /// Partial-horizon scoring: score each prediction on its first this many
+    /// predicted frames, as soon as their truth has arrived (`None`: all `L_O`
+    /// frames, a lag of `L_O`). At most the scenario's `future_frames`.
+    pub score_frames: Option<usize>,
 }
 
 impl RunOptions {
@@ -221,6 +225,7 @@ impl Default for RunOptions {
             window: 30,
             calibration_hours: 100.0,
             validation_hours: 25.0,
+            score_frames: None,
         }
     }
 }
@@ -339,6 +344,12 @@ impl RunConfig {
                 format!("must be at least 2, got {}", o.window),
             ));
         }
+        if o.score_frames == Some(0) {
+            return Err(ConfigError::new(
+                "score_frames",
+                "must be at least 1 (leave it out to score the whole horizon)",
+            ));
+        }
         Ok(Self(options))
     }
 
@@ -424,6 +435,7 @@ mod tests {
         assert_eq!(bad(|o| o.takeover_log_sd = -0.1), "takeover_log_sd");
         assert_eq!(bad(|o| o.takeover_log_sd = f64::NAN), "takeover_log_sd");
         assert_eq!(bad(|o| o.mtfa_hours = Some(0.0)), "mtfa_hours");
+        assert_eq!(bad(|o| o.score_frames = Some(0)), "score_frames");
         assert_eq!(bad(|o| o.mtfa_frames = Some(1.0)), "mtfa_frames");
         assert_eq!(
             bad(|o| {

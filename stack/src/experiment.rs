@@ -31,6 +31,9 @@ pub struct ExperimentConfig {
     pub perturbation_search: Search,
     /// Scores before this time do not reach the detectors (see [`MonitorConfig`]).
     pub settle_s: f64,
+    /// Partial-horizon scoring: the predicted frames scored (see
+    /// [`MonitorConfig::score_frames`]); `None` for the whole horizon.
+    pub score_frames: Option<usize>,
 }
 
 /// Neighbours this close to the ego are predicted for its planner.
@@ -54,6 +57,17 @@ impl ExperimentConfig {
             perturbation_limits,
             perturbation_search: Search::Gradient { steps: 8 },
             settle_s,
+            score_frames: None,
+        }
+    }
+
+    /// The same settings with predictions scored on their first `score_frames`
+    /// frames (`None`: the whole horizon).
+    #[must_use]
+    pub fn with_score_frames(self, score_frames: Option<usize>) -> Self {
+        Self {
+            score_frames,
+            ..self
         }
     }
 }
@@ -116,7 +130,8 @@ pub struct ExperimentResult {
     pub listen_from_s: f64,
     /// Monitor frame step.
     pub frame_step_s: f64,
-    /// Frames between a prediction and its score (`L_O`).
+    /// Frames between a prediction and its score (`L_O`, or the scored frames of
+    /// partial-horizon scoring).
     pub scoring_lag_frames: usize,
     /// The detector that hands over.
     pub handover_detector: DetectorKind,
@@ -246,6 +261,7 @@ pub fn run_experiment(
         handover_slot,
         perturbations: perturbation_plans(scenario, config, metric),
         settle_s: config.settle_s,
+        score_frames: config.score_frames,
     };
     let frame_step_s = scenario.sampling().frame_step_s;
     // The monitored run, recorded, then the two comparison runs.
@@ -318,7 +334,7 @@ pub fn run_experiment(
         onset_s,
         listen_from_s: config.settle_s,
         frame_step_s,
-        scoring_lag_frames: predictor.horizon(),
+        scoring_lag_frames: monitor_config.scored_frames(predictor.horizon()),
         handover_detector: config.handover,
         open_loop,
         outcomes,

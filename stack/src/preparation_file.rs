@@ -241,7 +241,8 @@ impl PreparationFile {
                 o.loop_config(),
                 limits,
                 settle_s(scenario),
-            ),
+            )
+            .with_score_frames(o.score_frames),
             backend: backend_for(scenario, o.backend)?,
             config: config.clone(),
         })

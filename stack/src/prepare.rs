@@ -177,6 +177,7 @@ pub fn pool_monitor(
 ) -> MonitorConfig {
     MonitorConfig {
         perturbations: perturbation_plans(scenario, experiment, metric),
+        score_frames: experiment.score_frames,
         ..MonitorConfig::scoring(Watch::from(scenario.monitor()), settle_s(scenario))
     }
 }
@@ -349,6 +350,14 @@ impl Plan {
     /// or does not fit its sampling, a reference that does not exist.
     pub fn new(config: &RunConfig, scenario: &Scenario) -> anyhow::Result<Self> {
         let o = config.options();
+        let future_frames = scenario.sampling().future_frames;
+        if let Some(k) = o.score_frames.filter(|&k| k > future_frames) {
+            bail!(
+                "score_frames (--score-frames): scenario `{}` predicts {future_frames} frames \
+                 (L_O), so at most {future_frames} can be scored, got {k}",
+                scenario.name()
+            );
+        }
         let spec = run_calibration_spec(config, scenario);
         let backend = backend_for(scenario, o.backend)?;
         let predictor = predictor(&o.predictor, scenario)?;
@@ -398,7 +407,8 @@ impl Plan {
         let limits = limits_of(backends, &refs.id, reference_backend(&refs.id, requested))
             .with_context(|| format!("measuring plausible kinematics on `{}`", refs.id.name()))?;
         let experiment =
-            ExperimentConfig::standard(o.handover, o.loop_config(), limits, settle_s(scenario));
+            ExperimentConfig::standard(o.handover, o.loop_config(), limits, settle_s(scenario))
+                .with_score_frames(o.score_frames);
         let runs = match o.calibration_runs {
             1 => "1 run".to_owned(),
             n => format!("{n} runs"),

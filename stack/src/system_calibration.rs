@@ -266,6 +266,7 @@ pub fn calibrate_system(
     let config = MonitorConfig {
         predict_radius_m: runs.experiment.predict_radius_m,
         slots,
+        score_frames: runs.experiment.score_frames,
         ..MonitorConfig::scoring(
             Watch::from(reference.monitor()),
             crate::sources::settle_s(reference),

@@ -64,6 +64,7 @@ fn the_monitor_never_reads_a_future_frame() {
         handover_slot: None,
         perturbations: Vec::new(),
         settle_s: 0.0,
+        score_frames: None,
     };
     let run = |fs: &[Frame]| -> Vec<stack::monitor::MonitorStep> {
         let mut m = Monitor::new(&cv, config.clone());
@@ -84,6 +85,72 @@ fn the_monitor_never_reads_a_future_frame() {
             .all(|(k, m)| k == m + l_o)
     );
     assert!(a.iter().any(|st| !st.scores.is_empty()));
+}
+
+#[test]
+fn partial_horizon_scoring_scores_the_first_frames_as_soon_as_their_truth_arrives() {
+    let frames = frames("straight-id", 1);
+    let s = scenario("straight-id");
+    let l_o = s.sampling().future_frames;
+    let cv = ConstantVelocity::new(s.sampling().history_frames, l_o).unwrap();
+    let config = |score_frames| MonitorConfig {
+        score_frames,
+        ..MonitorConfig::scoring(Watch::Neighbours { radius_m: 60.0 }, 0.0)
+    };
+    let run = |score_frames| -> Vec<stack::monitor::MonitorStep> {
+        let mut m = Monitor::new(&cv, config(score_frames));
+        frames
+            .iter()
+            .map(|f| m.observe(f).unwrap().clone())
+            .collect()
+    };
+    let (whole, first_two) = (run(None), run(Some(2)));
+    assert_eq!(
+        run(Some(l_o)),
+        whole,
+        "scoring all L_O frames is the default"
+    );
+    let mut checked = 0;
+    let mut shorter = 0;
+    for step in &first_two {
+        for score in &step.scores {
+            // Scored two frames after it was made, on those two frames' truth.
+            assert_eq!(step.frame, score.made_frame + 2);
+            let made = &first_two[score.made_frame as usize];
+            let prediction = made
+                .predictions
+                .iter()
+                .find(|p| p.agent == score.agent)
+                .unwrap();
+            let truth: Vec<predict::Point> = (1..=2)
+                .map(|ahead| {
+                    let a = frames[(score.made_frame + ahead) as usize]
+                        .agent(score.agent)
+                        .unwrap();
+                    predict::Point {
+                        x_m: a.x_m,
+                        y_m: a.y_m,
+                    }
+                })
+                .collect();
+            assert_eq!(
+                score.errors,
+                predict::Errors::of(&prediction.predicted[..2], &truth)
+            );
+            // The same prediction scored on its whole horizon, L_O frames later.
+            let late = whole
+                .get(score.made_frame as usize + l_o)
+                .and_then(|st| st.scores.iter().find(|sc| sc.agent == score.agent));
+            if let Some(late) = late {
+                assert_eq!(late.made_frame, score.made_frame);
+                shorter += usize::from(score.errors.fde_m < late.errors.fde_m);
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} scores");
+    // Constant velocity drifts: two frames ahead it is mostly closer than six.
+    assert!(shorter * 2 > checked, "{shorter} of {checked}");
 }
 
 #[test]
@@ -141,6 +208,7 @@ fn experiment_config() -> ExperimentConfig {
         },
         perturbation_search: Search::Gradient { steps: 4 },
         settle_s: 10.0,
+        score_frames: None,
     }
 }
 

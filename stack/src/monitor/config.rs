@@ -65,6 +65,10 @@ pub struct MonitorConfig {
     /// Scores before this time are reported but not fed to the detectors: traffic
     /// placed at time 0 needs a while to settle into its own rhythm.
     pub settle_s: f64,
+    /// Score each prediction on its first this many frames, as soon as their truth
+    /// has arrived (partial-horizon scoring: a shorter scoring lag, errors over a
+    /// shorter horizon); `None` scores the whole horizon `L_O`.
+    pub score_frames: Option<usize>,
 }
 
 impl MonitorConfig {
@@ -78,6 +82,13 @@ impl MonitorConfig {
             handover_slot: None,
             perturbations: Vec::new(),
             settle_s,
+            score_frames: None,
         }
+    }
+
+    /// How many predicted frames are scored, of a predictor's `horizon`: the
+    /// whole horizon, or [`score_frames`](Self::score_frames) (at most the horizon).
+    pub fn scored_frames(&self, horizon: usize) -> usize {
+        self.score_frames.map_or(horizon, |k| k.clamp(1, horizon))
     }
 }

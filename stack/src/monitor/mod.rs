@@ -5,7 +5,9 @@
 //! frame at a time. A prediction made at frame `t` covers frames `t+1 ..= t+L_O`; it
 //! is scored when frame `t + L_O` arrives, against the positions observed then, and
 //! only then do its errors reach the detectors. No future frame is ever read; the
-//! lag `L_O` frames is part of every alarm's delay.
+//! lag `L_O` frames is part of every alarm's delay. With partial-horizon scoring
+//! ([`MonitorConfig::score_frames`] = `k`) only the first `k` predicted frames are
+//! scored, when frame `t + k` arrives: a lag of `k` frames.
 //!
 //! **Perception.** A monitor made [`Monitor::perceiving`] a scenario sees the world
 //! through that scenario's tracker ([`sim::Tracker`], the `[perception]` table):
@@ -131,6 +133,7 @@ impl<'p> Monitor<'p> {
         self.step.begin(k, frame.time_s, &mut self.pool);
         let window = (self.predictor.history_len(), self.predictor.horizon());
         let capacity = window.0.max(window.1) + 1;
+        let scored = self.config.scored_frames(window.1);
         let observed = match &mut self.tracker {
             Some(t) => t.observe(frame),
             None => frame,
@@ -141,7 +144,7 @@ impl<'p> Monitor<'p> {
         self.predicted.clear();
         for (i, track) in self.tracks.iter_mut().enumerate() {
             let (truth, pool, step) = (&mut self.truth, &mut self.pool, &mut self.step);
-            if let Some(errors) = scoring::score_due(track, window.1, truth, pool, step) {
+            if let Some(errors) = scoring::score_due(track, scored, truth, pool, step) {
                 self.alarms.feed(track, errors, &self.config, step);
             }
             let plans = &self.config.perturbations;

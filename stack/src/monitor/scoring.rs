@@ -1,5 +1,6 @@
-//! Scoring: a prediction is scored once its last true frame has arrived, against
-//! the positions observed up to then (or the true ones, when the scenario scores
+//! Scoring: a prediction is scored once the last of its scored frames (all of
+//! them, or the first few under partial-horizon scoring) has arrived, against the
+//! positions observed up to then (or the true ones, when the scenario scores
 //! against the truth), and never earlier.
 
 use predict::{Errors, Point};
@@ -8,29 +9,30 @@ use super::output::{MonitorStep, Score};
 use super::pool::Pool;
 use super::track::Track;
 
-/// Scores the prediction of `track` whose last true frame is `step`'s frame, if
-/// one is due, against its last `horizon` positions (copied into the recycled
-/// `truth`), and gives the prediction's buffer back to `pool`. For a scored track
-/// the score is added to `step` and its errors are returned, for the detectors.
+/// Scores the first `scored` frames of the prediction of `track` whose last
+/// scored frame is `step`'s frame, if one is due, against the track's last
+/// `scored` positions (copied into the recycled `truth`), and gives the
+/// prediction's buffer back to `pool`. For a scored track the score is added to
+/// `step` and its errors are returned, for the detectors.
 pub(super) fn score_due(
     track: &mut Track,
-    horizon: usize,
+    scored: usize,
     truth: &mut Vec<Point>,
     pool: &mut Pool,
     step: &mut MonitorStep,
 ) -> Option<Errors> {
     let k = step.frame;
-    let predicted = track.take_due(k, horizon)?;
+    let predicted = track.take_due(k, scored)?;
     truth.clear();
-    truth.extend(track.last_scored(horizon));
-    let errors = Errors::of(&predicted, truth);
+    truth.extend(track.last_scored(scored));
+    let errors = Errors::of(&predicted[..scored], truth);
     pool.give(predicted);
     if !track.scored {
         return None;
     }
     step.scores.push(Score {
         agent: track.agent,
-        made_frame: k - horizon as u64,
+        made_frame: k - scored as u64,
         errors,
     });
     Some(errors)

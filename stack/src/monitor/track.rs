@@ -89,10 +89,10 @@ impl Track {
         self.pending.push_back((k, predicted));
     }
 
-    /// The prediction made at `k − horizon`, whose last true frame is `k`.
-    pub(super) fn take_due(&mut self, k: u64, horizon: usize) -> Option<Vec<Point>> {
+    /// The prediction made at `k − scored`, whose last scored frame is `k`.
+    pub(super) fn take_due(&mut self, k: u64, scored: usize) -> Option<Vec<Point>> {
         match self.pending.front() {
-            Some(&(made, _)) if made + horizon as u64 == k => {
+            Some(&(made, _)) if made + scored as u64 == k => {
                 self.pending.pop_front().map(|(_, v)| v)
             }
             _ => None,
