@@ -19,8 +19,9 @@ use stack::{RunConfig, RunOptions};
 /// settings; 3: thresholds are system-level, each detector records its
 /// per-stream threshold and its system calibration; 4: a batch's runs name their
 /// group's calibration file, `calibration_file`, instead of repeating it, and
-/// record the swept `parameters`).
-pub const SCHEMA_VERSION: u32 = 4;
+/// record the swept `parameters`; 5: outcomes record `time_below_severe_ttc_s`
+/// and `min_pet_s`, settings `score_frames`).
+pub const SCHEMA_VERSION: u32 = 5;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";

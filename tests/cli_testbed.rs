@@ -67,7 +67,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
-    assert_eq!(results["schema_version"], 4);
+    assert_eq!(results["schema_version"], 5);
     assert_eq!(results["settings"]["metric"], "fde");
     assert_eq!(results["metric"], "fde");
     assert_eq!(results["predictor"], "ridge");
@@ -209,14 +209,33 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     // The paired table: one row per closed-loop group, its counts those of the runs.
     let md = std::fs::read_to_string(reference.join("summary.md")).unwrap();
     let (_, paired) = md.split_once("Paired outcomes").expect("a paired table");
-    let rows: Vec<&str> = paired
-        .lines()
-        .filter(|l| l.starts_with("| straight-perturbed") || l.starts_with("| intersection-ood"))
-        .collect();
+    let (paired, conflicts) = paired.split_once("Conflicts").expect("a conflict table");
+    fn group_rows(table: &str) -> Vec<&str> {
+        table
+            .lines()
+            .filter(|l| {
+                l.starts_with("| straight-perturbed") || l.starts_with("| intersection-ood")
+            })
+            .collect()
+    }
+    let rows: Vec<&str> = group_rows(paired);
     assert_eq!(rows.len(), 2, "{md}");
     for r in rows {
         assert!(r.contains("| 8 |") && r.contains(", p = "), "{r}");
     }
+    // Conflicts: a post-encroachment time only where there is an intersection.
+    let rows = group_rows(conflicts);
+    assert_eq!(rows.len(), 2, "{md}");
+    assert!(
+        rows.iter()
+            .any(|r| r.starts_with("| straight-perturbed") && r.ends_with("| – |")),
+        "{md}"
+    );
+    assert!(
+        rows.iter()
+            .any(|r| r.starts_with("| intersection-ood") && !r.ends_with("| – |")),
+        "{md}"
+    );
 
     // Killed after a few runs, one job.
     let killed = d.join("killed");

@@ -22,6 +22,19 @@ pub(super) struct Row {
     /// (collisions, hard brakes) with the monitor, with none, with the oracle; none
     /// for an open-loop run.
     pub(super) outcomes: Option<[(u64, u64); 3]>,
+    /// The conflict measures of the same three runs.
+    pub(super) severity: Option<[Severity; 3]>,
+}
+
+/// How close one closed-loop run came to a collision.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct Severity {
+    /// Time with a time-to-collision below 1.5 s.
+    pub(super) below_severe_ttc_s: f64,
+    /// The smallest time-to-collision.
+    pub(super) min_ttc_s: Option<f64>,
+    /// The smallest post-encroachment time in an intersection box.
+    pub(super) min_pet_s: Option<f64>,
 }
 
 impl Row {
@@ -41,6 +54,13 @@ impl Row {
         let outcome = |i: usize| {
             v.outcomes.get(i).map_or((0, 0), |o| {
                 (u64::from(o.collisions), u64::from(o.hard_brakes))
+            })
+        };
+        let severity = |i: usize| {
+            v.outcomes.get(i).map_or(Severity::default(), |o| Severity {
+                below_severe_ttc_s: o.time_below_severe_ttc_s,
+                min_ttc_s: o.min_ttc_s,
+                min_pet_s: o.min_pet_s,
             })
         };
         let (alarm_s, delay_s, false_handover) = if v.open_loop {
@@ -68,6 +88,7 @@ impl Row {
             delay_s,
             false_handover,
             outcomes: (!v.open_loop).then(|| [outcome(0), outcome(1), outcome(2)]),
+            severity: (!v.open_loop).then(|| [severity(0), severity(1), severity(2)]),
         }
     }
 }

@@ -16,16 +16,18 @@ use super::record::{RunRecord, cell, optional_cell};
 pub const RUNS_CSV: &str = "runs.csv";
 
 /// The outcome columns of each policy.
-const POLICY_COLUMNS: [&str; 6] = [
+const POLICY_COLUMNS: [&str; 8] = [
     "alarm_s",
     "false_handover",
     "human_from_s",
     "collisions",
     "hard_brakes",
     "min_ttc_s",
+    "time_below_severe_ttc_s",
+    "min_pet_s",
 ];
 
-fn policy_cells(o: Option<&Outcome>) -> [String; 6] {
+fn policy_cells(o: Option<&Outcome>) -> [String; 8] {
     match o {
         None => Default::default(),
         Some(o) => [
@@ -35,6 +37,8 @@ fn policy_cells(o: Option<&Outcome>) -> [String; 6] {
             o.collisions.to_string(),
             o.hard_brakes.to_string(),
             optional_cell(o.min_ttc_s),
+            format!("{}", o.time_below_severe_ttc_s),
+            optional_cell(o.min_pet_s),
         ],
     }
 }
@@ -135,6 +139,8 @@ mod tests {
             collisions,
             first_collision_s: None,
             min_ttc_s: Some(2.5),
+            time_below_severe_ttc_s: 0.3,
+            min_pet_s: None,
             hard_brakes: 1,
             max_decel_mps2: 3.0,
             alarm_s: (handover != Handover::Never).then_some(41.0),
@@ -175,7 +181,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
         let header: Vec<&str> = lines[0].split(',').collect();
-        assert_eq!(header.len(), 4 + 1 + 10 + 18);
+        assert_eq!(header.len(), 4 + 1 + 10 + 3 * POLICY_COLUMNS.len());
         assert_eq!(
             &header[..6],
             [
@@ -190,7 +196,7 @@ mod tests {
         assert_eq!(
             lines[1],
             "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,\
-             41,false,43.5,0,1,2.5,,false,,1,1,2.5,41,false,43.5,0,1,2.5"
+             41,false,43.5,0,1,2.5,0.3,,,false,,1,1,2.5,0.3,,41,false,43.5,0,1,2.5,0.3,"
         );
         assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
     }

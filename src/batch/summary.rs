@@ -12,7 +12,7 @@ use stack::system_calibration::MeasuredRate;
 
 use super::atomic::write_atomic;
 use super::record::{optional_cell, read_all};
-use super::row::{Row, quantile, sorted_delays};
+use super::row::{Row, Severity, quantile, sorted_delays};
 
 /// The columns of `summary.csv`.
 const CSV_HEADER: [&str; 14] = [
@@ -82,6 +82,67 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
             diff(&p.oracle_vs_none),
             p.share_of_oracle_benefit
                 .map_or_else(|| "–".to_owned(), |s| format!("{:.0} %", 100.0 * s)),
+        ));
+    }
+    md
+}
+
+/// The conflict table of the closed-loop groups: per policy, the mean time per run
+/// with a time-to-collision below 1.5 s, the runs whose time-to-collision fell
+/// below 1.5 s, and the runs with a post-encroachment time below 1.5 s.
+fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
+    let severe = stack::closed_loop::SEVERE_TTC_S;
+    let sweep = !parameters.is_empty();
+    let mut md = format!(
+        "\nConflicts (the same seeds under each policy), monitor / none / oracle: the mean \
+         time per run with a time-to-collision below {severe} s, the runs whose \
+         time-to-collision fell below {severe} s, and the runs with a post-encroachment time \
+         below {severe} s with a road user whose path crossed the ego's in an intersection \
+         (– on roads without one).\n\n"
+    );
+    md.push_str(if sweep { "| point " } else { "" });
+    md.push_str(&format!(
+        "| scenario | predictor | handover | runs | time below TTC {severe} s per run (s) | runs with TTC below {severe} s | runs with PET below {severe} s |\n"
+    ));
+    md.push_str(if sweep { "|---" } else { "" });
+    md.push_str("|---|---|---|---|---|---|---|\n");
+    for ((values, scenario, predictor, handover), rs) in groups {
+        let runs: Vec<&[Severity; 3]> = rs.iter().filter_map(|r| r.severity.as_ref()).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let mean_below = (0..3)
+            .map(|i| {
+                let total: f64 = runs.iter().map(|r| r[i].below_severe_ttc_s).sum();
+                format!("{:.2}", total / runs.len() as f64)
+            })
+            .collect::<Vec<_>>()
+            .join(" / ");
+        let count = |pick: fn(&Severity) -> Option<f64>| -> String {
+            (0..3)
+                .map(|i| {
+                    runs.iter()
+                        .filter(|r| pick(&r[i]).is_some_and(|v| v < severe))
+                        .count()
+                        .to_string()
+                })
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        let has_box = runs.iter().any(|r| r.iter().any(|s| s.min_pet_s.is_some()));
+        if sweep {
+            md.push_str(&format!("| {} ", point_cell(parameters, values)));
+        }
+        md.push_str(&format!(
+            "| {scenario} | {predictor} | {handover} | {} | {} | {} | {} |\n",
+            runs.len(),
+            mean_below,
+            count(|s| s.min_ttc_s),
+            if has_box {
+                count(|s| s.min_pet_s)
+            } else {
+                "–".to_owned()
+            },
         ));
     }
     md
@@ -225,6 +286,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
         ));
     }
     md.push_str(&paired_table(parameters, &groups));
+    md.push_str(&severity_table(parameters, &groups));
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;
     let runs_path = out.join(super::runs_table::RUNS_CSV);
@@ -255,7 +317,49 @@ mod tests {
             false_handover: false,
             listen_from_s: 10.0,
             outcomes,
+            severity: outcomes.map(|_| [Severity::default(); 3]),
         }
+    }
+
+    #[test]
+    fn the_conflict_table_gives_time_below_the_severe_ttc_and_counts_per_policy() {
+        let conflict = |below, ttc, pet| Severity {
+            below_severe_ttc_s: below,
+            min_ttc_s: ttc,
+            min_pet_s: pet,
+        };
+        let a = Row {
+            severity: Some([
+                conflict(0.4, Some(1.2), Some(2.0)),
+                conflict(1.0, Some(0.8), Some(0.9)),
+                conflict(0.0, Some(3.0), None),
+            ]),
+            ..row("junction", "cv", Some([(0, 0); 3]))
+        };
+        let b = Row {
+            seed: 8,
+            severity: Some([
+                conflict(0.0, None, Some(1.4)),
+                conflict(0.2, Some(1.4), None),
+                conflict(0.0, None, None),
+            ]),
+            ..row("junction", "cv", Some([(0, 0); 3]))
+        };
+        let straight = row("straight", "cv", Some([(0, 0); 3]));
+        let key = |s: &str| (Vec::new(), s.to_owned(), "cv".to_owned(), "mix".to_owned());
+        let groups = BTreeMap::from([
+            (key("junction"), vec![&a, &b]),
+            (key("straight"), vec![&straight]),
+        ]);
+        let md = severity_table(&[], &groups);
+        assert!(
+            md.contains("| junction | cv | mix | 2 | 0.20 / 0.60 / 0.00 | 1 / 2 / 0 | 1 / 1 / 0 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| straight | cv | mix | 1 | 0.00 / 0.00 / 0.00 | 0 / 0 / 0 | – |"),
+            "{md}"
+        );
     }
 
     #[test]

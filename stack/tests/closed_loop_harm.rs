@@ -133,6 +133,40 @@ fn a_predictor_blind_to_crossing_traffic_sends_the_ego_into_conflicts() {
 }
 
 #[test]
+fn conflicts_short_of_a_collision_are_measured_at_the_junction() {
+    let sampling = *scenario("busy-junction").sampling();
+    let standing = Standing(sampling.history_frames, sampling.future_frames);
+    let (mut crashed, mut clear) = (Vec::new(), Vec::new());
+    for seed in 1..=40 {
+        let o = outcome("busy-junction", seed, &standing, Handover::Never);
+        let pet = o.min_pet_s.expect("the ego crosses the box of every run");
+        assert!(pet >= 0.0 && o.time_below_severe_ttc_s >= 0.0);
+        if o.collisions > 0 {
+            &mut crashed
+        } else {
+            &mut clear
+        }
+        .push(pet);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    assert!(!crashed.is_empty() && !clear.is_empty());
+    let (crashed, clear) = (median(&mut crashed), median(&mut clear));
+    assert!(
+        crashed < stack::closed_loop::SEVERE_TTC_S && crashed < clear,
+        "median post-encroachment time {crashed} s with a collision, {clear} s without"
+    );
+    // A road without an intersection has no post-encroachment time.
+    let cv = ConstantVelocity::new(sampling.history_frames, sampling.future_frames).unwrap();
+    assert_eq!(
+        outcome("straight-id", 1, &cv, Handover::Never).min_pet_s,
+        None
+    );
+}
+
+#[test]
 fn the_takeover_time_is_drawn_per_seed_and_shared_by_the_policies() {
     let sampling = *scenario("straight-deceptive").sampling();
     let cv = ConstantVelocity::new(sampling.history_frames, sampling.future_frames).unwrap();

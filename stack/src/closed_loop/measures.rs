@@ -1,11 +1,18 @@
 //! The outcome measures of a closed-loop run, on true states: hard braking,
-//! time-to-collision with the perceived leader, and contacts.
+//! time-to-collision with the perceived leader (its minimum, and how long it stays
+//! below [`SEVERE_TTC_S`]), post-encroachment time in an intersection box, and
+//! contacts.
 
 use sim::frame::AgentId;
 
 use super::contact;
+use super::encroachment::Encroachments;
 use super::scene::Scene;
 use crate::record::{Event, Recorder};
+
+/// Time-to-collision below this is a serious conflict (the usual critical value
+/// of traffic-conflict studies).
+pub const SEVERE_TTC_S: f64 = 1.5;
 
 /// What the run has measured so far.
 pub(super) struct Measures {
@@ -17,6 +24,9 @@ pub(super) struct Measures {
     pub(super) first_collision_s: Option<f64>,
     touching: Vec<AgentId>,
     pub(super) min_ttc_s: Option<f64>,
+    /// Time spent with a time-to-collision below [`SEVERE_TTC_S`].
+    pub(super) below_severe_ttc_s: f64,
+    pub(super) encroachments: Encroachments,
     pub(super) hard_brakes: u32,
     braking_hard: bool,
     pub(super) max_decel_mps2: f64,
@@ -24,8 +34,9 @@ pub(super) struct Measures {
 
 impl Measures {
     /// Nothing measured yet, in a world stepping by `step_s`, where decelerations
-    /// beyond `hard_brake_mps2` count as hard braking.
-    pub(super) fn new(step_s: f64, hard_brake_mps2: f64) -> Self {
+    /// beyond `hard_brake_mps2` count as hard braking, with an intersection box of
+    /// half side `box_half_size_m` (if any).
+    pub(super) fn new(step_s: f64, hard_brake_mps2: f64, box_half_size_m: Option<f64>) -> Self {
         Self {
             step_s,
             hard_brake_mps2,
@@ -35,6 +46,8 @@ impl Measures {
             first_collision_s: None,
             touching: Vec::new(),
             min_ttc_s: None,
+            below_severe_ttc_s: 0.0,
+            encroachments: Encroachments::new(box_half_size_m),
             hard_brakes: 0,
             braking_hard: false,
             max_decel_mps2: 0.0,
@@ -54,7 +67,12 @@ impl Measures {
         {
             let ttc = gap.max(0.0) / (ego.speed_mps - lead_mps);
             self.min_ttc_s = Some(self.min_ttc_s.map_or(ttc, |x: f64| x.min(ttc)));
+            if ttc < SEVERE_TTC_S {
+                self.below_severe_ttc_s += self.step_s;
+            }
         }
+        let others = scene.frame.agents.iter().filter(|a| a.id != ego.id);
+        self.encroachments.observe(t, ego, others);
         for (a, size) in scene.others() {
             let touching = contact::overlaps(ego, scene.ego_size, &a, size);
             self.contact(a.id, touching, t, recorder);

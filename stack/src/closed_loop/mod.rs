@@ -14,6 +14,7 @@ mod automated;
 mod config;
 mod contact;
 pub mod driver;
+pub mod encroachment;
 mod human;
 pub mod junction;
 mod measures;
@@ -33,6 +34,7 @@ use policy::ClosedLoop;
 pub use crate::control::{Control, Handover};
 pub use crate::stepping::LoopError;
 pub use config::LoopConfig;
+pub use measures::SEVERE_TTC_S;
 pub use outcome::{Outcome, before_onset};
 
 /// Runs `scenario` on `backend` in closed loop with `monitor` and the `handover`

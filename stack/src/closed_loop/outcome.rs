@@ -16,6 +16,15 @@ pub struct Outcome {
     pub first_collision_s: Option<f64>,
     /// Smallest time-to-collision with the leader in the ego's corridor.
     pub min_ttc_s: Option<f64>,
+    /// Time spent with a time-to-collision below 1.5 s
+    /// ([`SEVERE_TTC_S`](super::SEVERE_TTC_S)). Files written before it was
+    /// recorded read as 0.
+    #[serde(default)]
+    pub time_below_severe_ttc_s: f64,
+    /// Smallest post-encroachment time in the intersection box with a road user
+    /// whose path crossed the ego's (`None`: no shared spot, or no intersection).
+    #[serde(default)]
+    pub min_pet_s: Option<f64>,
     /// Hard-braking episodes of the ego.
     pub hard_brakes: u32,
     /// Strongest deceleration of the ego.

@@ -59,7 +59,11 @@ impl ClosedLoop {
             takeover: Takeover::new(handover, config.takeover_for(scenario.seed())),
             automated: Automated::new(config.automated, desired, frame_step_s),
             human: Human::new(config),
-            measures: Measures::new(step_s, config.hard_brake_mps2),
+            measures: Measures::new(
+                step_s,
+                config.hard_brake_mps2,
+                sim::network::junction_half_size_m(&simulated.road),
+            ),
             until_onset: false,
         }
     }
@@ -82,6 +86,8 @@ impl ClosedLoop {
             collisions: m.collisions,
             first_collision_s: m.first_collision_s,
             min_ttc_s: m.min_ttc_s,
+            time_below_severe_ttc_s: m.below_severe_ttc_s,
+            min_pet_s: m.encroachments.min_pet_s(),
             hard_brakes: m.hard_brakes,
             max_decel_mps2: m.max_decel_mps2,
             alarm_s,
