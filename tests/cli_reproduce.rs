@@ -87,7 +87,16 @@ fn quick_reproduction_writes_every_table_figure_and_claim() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for c in claims {
         let id = c["id"].as_str().unwrap();
-        assert!(c["cases"].as_u64().unwrap() >= 2, "{id} checked nowhere");
+        // Every case is checked; those with too few events to refute the claim
+        // (the handover claims on two closed-loop runs) count neither way.
+        let checked = c["cases"].as_u64().unwrap() + c["untestable"].as_u64().unwrap();
+        assert!(checked >= 2, "{id} checked nowhere");
+        if id.starts_with("handover-") {
+            assert_eq!(
+                c["verdict"], "not testable",
+                "{id}: 2 runs cannot refute it"
+            );
+        }
         assert!(
             md.contains(c["statement"].as_str().unwrap()),
             "{id} not in report.md"
@@ -199,8 +208,9 @@ fn quick_reproduction_runs_on_recorded_traffic_open_loop() {
         if c["guaranteed"] == true {
             assert_eq!(c["verdict"], "supported", "{}: {:#}", c["id"], c["details"]);
         }
-        if c["id"] == "handover-does-no-harm" {
+        if c["id"].as_str().unwrap().starts_with("handover-") {
             assert_eq!(c["cases"], 0, "no handover in open loop");
+            assert_eq!(c["verdict"], "not applicable");
         }
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();

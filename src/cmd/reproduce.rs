@@ -123,10 +123,7 @@ pub fn execute(args: ReproduceArgs) -> anyhow::Result<()> {
     println!();
     println!("{:<44} {:<18} {:>9}", "claim", "verdict", "holds in");
     for c in &report.claims {
-        println!(
-            "{:<44} {:<18} {:>4} of {}",
-            c.id, c.verdict, c.holds, c.cases
-        );
+        println!("{:<44} {:<18} {:>9}", c.id, c.verdict, c.holds_in());
     }
     println!();
     println!(

@@ -6,11 +6,10 @@
 
 use detector::DetectorKind;
 use serde::Serialize;
-use stack::closed_loop::Handover;
 
 use super::delays::DetectorCurve;
 use super::models::LlrRow;
-use super::results::{MetricReport, StackReport};
+use super::results::{LoopReport, MetricReport, StackReport};
 
 /// Monte Carlo slack of a delay comparison, in combined standard errors.
 const SE_SLACK: f64 = 3.0;
@@ -26,15 +25,29 @@ pub struct Claim {
     pub statement: &'static str,
     /// Whether theory guarantees it for data drawn from the fitted models.
     pub guaranteed: bool,
-    /// Cases in which it holds.
+    /// Cases in which it holds, of those that could have refuted it.
     pub holds: usize,
-    /// Cases checked.
+    /// Cases checked that could have refuted it.
     pub cases: usize,
-    /// `supported`, `partly supported`, `not supported`, or `not applicable` (no case
-    /// to check, e.g. handover outcomes of open-loop runs).
+    /// Cases with too few events to refute it (they count neither way).
+    pub untestable: usize,
+    /// `supported`, `partly supported`, `not supported`, `not testable` (every case
+    /// has too few events to refute it), or `not applicable` (no case to check,
+    /// e.g. handover outcomes of open-loop runs).
     pub verdict: &'static str,
     /// Each case with its numbers.
     pub details: Vec<Case>,
+}
+
+impl Claim {
+    /// `H of N`, and how many cases could not refute it (` (U untestable)`).
+    pub fn holds_in(&self) -> String {
+        let mut text = format!("{} of {}", self.holds, self.cases);
+        if self.untestable > 0 {
+            text.push_str(&format!(" ({} untestable)", self.untestable));
+        }
+        text
+    }
 }
 
 /// One case of a claim.
@@ -44,6 +57,8 @@ pub struct Case {
     pub cell: String,
     /// Whether the claim holds here.
     pub holds: bool,
+    /// Whether the data here could have refuted it (enough events).
+    pub testable: bool,
     /// The numbers that decide it.
     pub numbers: String,
 }
@@ -56,11 +71,13 @@ struct Spec {
 }
 
 fn claim(spec: Spec, details: Vec<Case>) -> Claim {
-    let holds = details.iter().filter(|c| c.holds).count();
+    let cases = details.iter().filter(|c| c.testable).count();
+    let holds = details.iter().filter(|c| c.testable && c.holds).count();
     let verdict = match holds {
         _ if details.is_empty() => "not applicable",
+        _ if cases == 0 => "not testable",
         0 => "not supported",
-        n if n == details.len() => "supported",
+        n if n == cases => "supported",
         _ => "partly supported",
     };
     Claim {
@@ -69,10 +86,53 @@ fn claim(spec: Spec, details: Vec<Case>) -> Claim {
         statement: spec.statement,
         guaranteed: spec.guaranteed,
         holds,
-        cases: details.len(),
+        cases,
+        untestable: details.len() - cases,
         verdict,
         details,
     }
+}
+
+/// The fewest discordant runs with which an exact McNemar (sign) test can reach
+/// p < 0.05: with all 6 on one side, p = 2 · 2⁻⁶ ≈ 0.031; with 5, 0.0625.
+pub const MIN_DISCORDANT: u64 = 6;
+
+/// "The handover does no more harm than none", run by run: per metric stack,
+/// `discordant` gives the runs worse with the handover and the runs worse
+/// without it. It fails on a significant excess of the first (p < 0.05), and a
+/// case with fewer than [`MIN_DISCORDANT`] discordant runs cannot refute it, so
+/// it does not count.
+fn no_more_harm(
+    stacks: &[StackReport],
+    what: &str,
+    discordant: fn(&LoopReport) -> Option<(u64, u64)>,
+) -> Vec<Case> {
+    let mut out = Vec::new();
+    for s in stacks {
+        for m in &s.metrics {
+            let Some((worse, better)) = discordant(&m.closed_loop) else {
+                continue;
+            };
+            let p = stack::paired::mcnemar_exact(worse, better);
+            let testable = worse + better >= MIN_DISCORDANT;
+            let mut numbers = format!(
+                "{what}: {worse} with the handover, {better} without, of {} paired runs (exact p = {p:.3})",
+                m.closed_loop.runs
+            );
+            if !testable {
+                numbers.push_str(&format!(
+                    "; fewer than {MIN_DISCORDANT} discordant runs cannot refute it"
+                ));
+            }
+            out.push(Case {
+                cell: format!("{}/{}", s.label(), m.metric),
+                holds: !(worse > better && p < 0.05),
+                testable,
+                numbers,
+            });
+        }
+    }
+    out
 }
 
 /// `(WADD mean, stderr)` of `detector` at `mtfa`.
@@ -102,6 +162,7 @@ fn per_metric(
                 out.push(Case {
                     cell: format!("{}/{}", s.label(), m.metric),
                     holds,
+                    testable: true,
                     numbers,
                 });
             }
@@ -581,6 +642,7 @@ fn simulated(stacks: &[StackReport]) -> Vec<Claim> {
             Case {
                 cell: s.label(),
                 holds,
+                testable: true,
                 numbers,
             }
         })
@@ -605,21 +667,11 @@ fn simulated(stacks: &[StackReport]) -> Vec<Claim> {
             ),
         ))
     });
-    let handover = per_metric(stacks, |m| {
-        let get = |p: Handover| m.closed_loop.outcomes.iter().find(|o| o.policy == p);
-        let (mon, never) = (get(Handover::Monitor)?, get(Handover::Never)?);
-        let holds = mon.collisions <= never.collisions && mon.hard_brakes <= never.hard_brakes;
-        Some((
-            holds,
-            format!(
-                "collisions/hard brakes: handover {}/{}, none {}/{} over {} runs",
-                mon.collisions,
-                mon.hard_brakes,
-                never.collisions,
-                never.hard_brakes,
-                m.closed_loop.runs
-            ),
-        ))
+    let collisions = no_more_harm(stacks, "runs with a collision under one policy only", |l| {
+        l.collisions_discordant
+    });
+    let hard_brakes = no_more_harm(stacks, "runs with more hard brakes under one policy", |l| {
+        l.hard_brakes_discordant
     });
     vec![
         claim(
@@ -651,12 +703,69 @@ fn simulated(stacks: &[StackReport]) -> Vec<Claim> {
         ),
         claim(
             Spec {
-                id: "handover-does-no-harm",
+                id: "handover-no-more-collisions",
                 source: "beyond the paper",
-                statement: "Handing over on CUSUM Mix's alarm gives no more collisions and hard brakes than never handing over.",
+                statement: "Handing over on CUSUM Mix's alarm gives no more runs with a collision than never handing over (no excess at p < 0.05, exact McNemar test on the paired runs).",
                 guaranteed: false,
             },
-            handover,
+            collisions,
+        ),
+        claim(
+            Spec {
+                id: "handover-no-more-hard-brakes",
+                source: "beyond the paper",
+                statement: "Handing over on CUSUM Mix's alarm gives no more hard braking than never handing over (no excess of runs with more hard brakes at p < 0.05, exact sign test on the paired runs).",
+                guaranteed: false,
+            },
+            hard_brakes,
         ),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case(holds: bool, testable: bool) -> Case {
+        Case {
+            cell: "native-cv/ade".to_owned(),
+            holds,
+            testable,
+            numbers: String::new(),
+        }
+    }
+
+    fn spec() -> Spec {
+        Spec {
+            id: "a-claim",
+            source: "beyond the paper",
+            statement: "A claim.",
+            guaranteed: false,
+        }
+    }
+
+    #[test]
+    fn cases_that_cannot_refute_a_claim_count_neither_way() {
+        let untested = claim(spec(), vec![case(true, false), case(true, false)]);
+        assert_eq!(untested.verdict, "not testable");
+        let one = claim(spec(), vec![case(true, false), case(true, true)]);
+        assert_eq!(
+            (one.verdict, one.holds, one.cases, one.untestable),
+            ("supported", 1, 1, 1)
+        );
+        assert_eq!(one.holds_in(), "1 of 1 (1 untestable)");
+        let mixed = claim(spec(), vec![case(false, true), case(true, true)]);
+        assert_eq!(
+            (mixed.verdict, mixed.holds_in().as_str()),
+            ("partly supported", "1 of 2")
+        );
+        assert_eq!(claim(spec(), Vec::new()).verdict, "not applicable");
+    }
+
+    #[test]
+    fn six_discordant_runs_are_the_fewest_that_can_refute_no_more_harm() {
+        let p = |n| stack::paired::mcnemar_exact(n, 0);
+        assert!(p(MIN_DISCORDANT) < 0.05);
+        assert!(p(MIN_DISCORDANT - 1) >= 0.05);
+    }
 }

@@ -74,7 +74,7 @@ fn claims(s: &mut String, r: &Report) {
     for c in &r.claims {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | **{}** | {} of {} |",
+            "| {} | {} | {} | **{}** | {} |",
             c.statement,
             c.source,
             if c.guaranteed {
@@ -83,13 +83,16 @@ fn claims(s: &mut String, r: &Report) {
                 "no"
             },
             c.verdict,
-            c.holds,
-            c.cases
+            c.holds_in()
         );
     }
     let _ = writeln!(
         s,
-        "\nThe numbers behind each verdict are at the end of this report.\n"
+        "\nA case with too few events to refute a claim (for the handover claims, fewer \
+         than {} runs that differ between the two policies) counts neither way; a claim \
+         with no other case is *not testable*. The numbers behind each verdict are at \
+         the end of this report.\n",
+        super::claims::MIN_DISCORDANT
     );
 }
 
@@ -271,7 +274,11 @@ fn claim_details(s: &mut String, r: &Report) {
                 s,
                 "- {} — {}: {}",
                 d.cell,
-                if d.holds { "holds" } else { "does not hold" },
+                match (d.testable, d.holds) {
+                    (false, _) => "cannot refute it",
+                    (true, true) => "holds",
+                    (true, false) => "does not hold",
+                },
                 d.numbers
             );
         }

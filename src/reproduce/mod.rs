@@ -30,7 +30,7 @@ use predict::{Metric, PredictorKind};
 use scenarios::Scenario;
 use sim::BackendKind;
 use stack::calibration::Pools;
-use stack::closed_loop::Handover;
+use stack::closed_loop::{Handover, Outcome};
 use stack::prepare::{BLOCK_HORIZONS, CalibrationPools};
 use stack::reproduction::{self, LoopRuns, Recordings};
 
@@ -455,6 +455,21 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
             .find(|d| d.detector == DetectorKind::Mix)
             .and_then(|d| d.alarm_s)
     };
+    let paired = |worse: fn(&Outcome, &Outcome) -> bool| {
+        (!open_loop).then(|| {
+            let mut counts = (0, 0);
+            for r in &loops.ood {
+                let get = |p| r.outcomes.iter().find(|o| o.handover == p);
+                if let (Some(m), Some(n)) = (get(Handover::Monitor), get(Handover::Never)) {
+                    counts.0 += u64::from(worse(m, n));
+                    counts.1 += u64::from(worse(n, m));
+                }
+            }
+            counts
+        })
+    };
+    let collisions_discordant = paired(|a, b| a.collisions > 0 && b.collisions == 0);
+    let hard_brakes_discordant = paired(|a, b| a.hard_brakes > b.hard_brakes);
     LoopReport {
         open_loop,
         scenario: ood.name().to_owned(),
@@ -463,6 +478,8 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
         frame_step_s: ood.sampling().frame_step_s,
         detectors,
         outcomes,
+        collisions_discordant,
+        hard_brakes_discordant,
         fig8_ood: (first.and_then(|r| r.onset_s), first.and_then(mix)),
         fig8_id_alarm_s: mix(&loops.id),
     }

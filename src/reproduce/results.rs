@@ -90,6 +90,12 @@ pub struct LoopReport {
     pub detectors: Vec<LoopDelay>,
     /// Per handover policy.
     pub outcomes: Vec<PolicyOutcome>,
+    /// Runs with a collision with the monitor's handover and none without it, and
+    /// the reverse (`None` open loop).
+    pub collisions_discordant: Option<(u64, u64)>,
+    /// Runs with more hard brakes with the monitor's handover than without it,
+    /// and with fewer (`None` open loop).
+    pub hard_brakes_discordant: Option<(u64, u64)>,
     /// The first OOD run's W_t of CUSUM Mix: `(onset s, alarm s)` (Fig. 8a).
     pub fig8_ood: (Option<f64>, Option<f64>),
     /// The ID run's first Mix alarm, if any (Fig. 8b).
