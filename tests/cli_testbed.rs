@@ -384,6 +384,7 @@ fn demo_trains_runs_three_situations_and_prints_its_table() {
     }
     assert!(d.join("ridge.json").is_file());
     assert!(out.contains("with handover (mix)"), "{out}");
+    assert!(out.contains("(one seed per scenario:"), "{out}");
     // One recording of the three runs, each under its scenario's name.
     let rrd = d.join("demo.rrd");
     assert!(out.contains("demo.rrd"), "{out}");

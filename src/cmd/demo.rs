@@ -147,6 +147,7 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
     for l in lines {
         println!("{l}");
     }
+    println!("{ONE_SEED_EACH}");
     println!();
     println!(
         "outputs under {} (per scenario: result.json, stream.csv, trajectories.csv, figures)",
@@ -155,6 +156,10 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
     what_to_open(&args.out, recorded.as_deref());
     Ok(())
 }
+
+/// What the demo's outcomes can and cannot say, printed under its table.
+const ONE_SEED_EACH: &str = "(one seed per scenario: the collisions and hard brakes describe these \
+runs; whether the handover prevents harm takes paired runs over many seeds, see `oodwatch batch`)";
 
 /// The table's rows of one scenario: one per detector, with the outcomes with and
 /// without handover on the row of the detector that hands over.
