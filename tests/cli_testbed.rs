@@ -342,6 +342,11 @@ fn bad_batch_files_name_the_file_and_the_field() {
             "[batch]\nscenarios = [\"nowhere\"]\nseeds = [1]\n",
             "nowhere",
         ),
+        // A setting that does not fit a scenario, refused before anything runs.
+        (
+            "[batch]\nscenarios = [\"straight-id\"]\nseeds = [1]\nscore_frames = 9\n",
+            "score_frames (--score-frames): scenario `straight-id` predicts 6 frames",
+        ),
     ] {
         let f = d.join("b.toml");
         std::fs::write(&f, text).unwrap();
@@ -353,11 +358,13 @@ fn bad_batch_files_name_the_file_and_the_field() {
         ]);
         assert!(!o.status.success(), "{text}");
         let err = String::from_utf8_lossy(&o.stderr);
+        // Errors found once the scenarios are read name the scenario, not the file.
+        let names_the_file = !(needle == "nowhere" || needle.starts_with("score_frames"));
         assert!(
-            err.contains(needle) && err.contains("b.toml")
-                || needle == "nowhere" && err.contains(needle),
+            err.contains(needle) && (err.contains("b.toml") || !names_the_file),
             "{text}: {err}"
         );
+        assert!(!d.join("out").join("runs").exists(), "{text}: nothing ran");
     }
 }
 

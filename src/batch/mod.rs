@@ -149,6 +149,20 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         .map(|point| spec.scenarios_at(point))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let set_of = |point: usize| &scenario_sets[if sets == 1 { 0 } else { point }];
+    // Settings that do not fit a scenario are refused before anything runs.
+    for point in 0..spec.points.len() {
+        let config = spec.config(point, 0, 0)?;
+        for s in set_of(point) {
+            let pt = &spec.points[point];
+            stack::prepare::check_fits(&config, s).with_context(|| {
+                if pt.values.is_empty() {
+                    "batch".to_owned()
+                } else {
+                    format!("batch, at the sweep point {}", pt.folder())
+                }
+            })?;
+        }
+    }
     let names: Vec<String> = scenario_sets[0]
         .iter()
         .map(|s| s.name().to_owned())

@@ -168,6 +168,23 @@ pub fn limits_of(
     Ok(KinematicLimits::measure(&data, s.frame_step_s, 1.0)?)
 }
 
+/// Whether the settings of `config` fit `scenario`: no more frames scored than it
+/// predicts (`score_frames` at most its `future_frames`).
+///
+/// # Errors
+/// The setting that does not fit, by key and flag, with the scenario's value.
+pub fn check_fits(config: &RunConfig, scenario: &Scenario) -> anyhow::Result<()> {
+    let future_frames = scenario.sampling().future_frames;
+    if let Some(k) = config.options().score_frames.filter(|&k| k > future_frames) {
+        bail!(
+            "score_frames (--score-frames): scenario `{}` predicts {future_frames} frames \
+             (L_O), so at most {future_frames} can be scored, got {k}",
+            scenario.name()
+        );
+    }
+    Ok(())
+}
+
 /// The monitor set-up of `scenario` for collecting errors: its watched agents, its
 /// perturbations, no detectors, no planner predictions.
 pub fn pool_monitor(
@@ -350,14 +367,7 @@ impl Plan {
     /// or does not fit its sampling, a reference that does not exist.
     pub fn new(config: &RunConfig, scenario: &Scenario) -> anyhow::Result<Self> {
         let o = config.options();
-        let future_frames = scenario.sampling().future_frames;
-        if let Some(k) = o.score_frames.filter(|&k| k > future_frames) {
-            bail!(
-                "score_frames (--score-frames): scenario `{}` predicts {future_frames} frames \
-                 (L_O), so at most {future_frames} can be scored, got {k}",
-                scenario.name()
-            );
-        }
+        check_fits(config, scenario)?;
         let spec = run_calibration_spec(config, scenario);
         let backend = backend_for(scenario, o.backend)?;
         let predictor = predictor(&o.predictor, scenario)?;
