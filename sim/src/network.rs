@@ -21,7 +21,19 @@ pub fn junction_half_size_m(road: &Road) -> Option<f64> {
         Road::Intersection(r) => (r.lanes, r.lane_width_m),
         Road::StraightToIntersection(r) => (r.lanes, r.lane_width_m),
     };
-    Some(f64::from(n) * w + STOP_LINE_SETBACK_M)
+    Some(box_half_size_m(n, w))
+}
+
+/// Half the side of the intersection box of `lanes` lanes of `lane_width_m` per
+/// direction.
+fn box_half_size_m(lanes: u32, lane_width_m: f64) -> f64 {
+    f64::from(lanes) * lane_width_m + STOP_LINE_SETBACK_M
+}
+
+/// Whether the point `(x_m, y_m)` is inside the intersection box of half side
+/// `half_size_m` (centred at the origin).
+pub fn in_junction_box(x_m: f64, y_m: f64, half_size_m: f64) -> bool {
+    x_m.abs() < half_size_m && y_m.abs() < half_size_m
 }
 
 /// Largest lateral acceleration drivers accept in turns; sets connector speeds.
@@ -203,8 +215,7 @@ impl Network {
         highway_m: Option<f64>,
         clearance_m: f64,
     ) {
-        // The box of `junction_half_size_m`.
-        let h = f64::from(n) * w + STOP_LINE_SETBACK_M;
+        let h = box_half_size_m(n, w);
         let mut approaches = Vec::new(); // (arm, lane index i, lane)
         let mut exits = std::collections::HashMap::new();
         for arm in Arm::ALL {

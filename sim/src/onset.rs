@@ -10,7 +10,7 @@
 use scenarios::{EGO_ID, Monitor, OodOnset, Scenario};
 
 use crate::frame::{AgentState, Frame};
-use crate::network::junction_half_size_m;
+use crate::network::{in_junction_box, junction_half_size_m};
 
 /// Deceleration with which the decision distance before a stop line is reckoned
 /// (the central comfortable deceleration of the driver population).
@@ -112,7 +112,7 @@ fn watched(a: &AgentState, ego: &AgentState, watch: &Monitor) -> bool {
 
 fn near_junction(a: &AgentState, h: f64) -> bool {
     let (x, y) = (a.x_m, a.y_m);
-    if x.abs() < h && y.abs() < h {
+    if in_junction_box(x, y, h) {
         return true;
     }
     // On an arm: heading for the box, and the box is within the distance in which

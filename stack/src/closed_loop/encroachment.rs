@@ -12,7 +12,8 @@
 //! point less about `√2 · CONFLICT_M / v`.) Pairs heading within [`SAME_WAY_RAD`]
 //! of each other are left out (following, not crossing).
 
-use sim::frame::{AgentId, AgentState};
+use sim::frame::AgentState;
+use sim::network::in_junction_box;
 
 /// Samples closer than this count as the same spot (a vehicle's half width and
 /// the distance covered in one step at urban speeds).
@@ -48,7 +49,7 @@ pub(super) struct Encroachments {
     /// Half the side of the box centred at the origin; `None`: no intersection.
     half_size_m: Option<f64>,
     ego: Vec<Sample>,
-    others: Vec<(AgentId, Sample)>,
+    others: Vec<Sample>,
 }
 
 impl Encroachments {
@@ -68,15 +69,12 @@ impl Encroachments {
         others: impl Iterator<Item = &'a AgentState>,
     ) {
         let Some(h) = self.half_size_m else { return };
-        let inside = |a: &AgentState| a.x_m.abs() < h && a.y_m.abs() < h;
+        let inside = |a: &AgentState| in_junction_box(a.x_m, a.y_m, h);
         if inside(ego) {
             self.ego.push(Sample::of(time_s, ego));
         }
-        self.others.extend(
-            others
-                .filter(|a| inside(a))
-                .map(|a| (a.id, Sample::of(time_s, a))),
-        );
+        self.others
+            .extend(others.filter(|a| inside(a)).map(|a| Sample::of(time_s, a)));
     }
 
     /// The smallest post-encroachment time of the ego with a crossing road user
@@ -84,7 +82,7 @@ impl Encroachments {
     pub(super) fn min_pet_s(&self) -> Option<f64> {
         let mut best: Option<f64> = None;
         for e in &self.ego {
-            for (_, o) in &self.others {
+            for o in &self.others {
                 let near = (e.x_m - o.x_m).hypot(e.y_m - o.y_m) < CONFLICT_M;
                 if near && !same_way(e.heading_rad, o.heading_rad) {
                     let pet = (e.time_s - o.time_s).abs();
@@ -105,6 +103,7 @@ fn same_way(a: f64, b: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sim::frame::AgentId;
     use std::f64::consts::FRAC_PI_2;
 
     fn at(id: AgentId, x_m: f64, y_m: f64, heading_rad: f64) -> AgentState {
