@@ -85,6 +85,10 @@ pub struct ResultFile<'a> {
     /// The scenario's length, in a batch (its exposure).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
+    /// The file a replay played, in a batch (a recording set's seeds play
+    /// different files).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<String>,
     /// The values of a batch's swept parameters at this run's point.
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub parameters: std::collections::BTreeMap<String, serde_json::Value>,
@@ -111,6 +115,7 @@ impl<'a> ResultFile<'a> {
             result,
             predictor_label: None,
             duration_s: None,
+            recording: None,
             parameters: Default::default(),
             calibration_file: None,
             calibration: Some(CalibrationRecord {

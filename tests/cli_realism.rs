@@ -5,25 +5,10 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{error_report, fresh_dir, ok, oodwatch, realdata};
+use common::{apolloscape_fixture, error_report, fresh_dir, ok, oodwatch, realdata};
 
 fn dir(name: &str) -> PathBuf {
     fresh_dir("cli_realism", name)
-}
-
-/// An ApolloScape-layout file: `vehicles` cars driving east at 8 m/s, 10 m apart
-/// in two rows, each weaving gently, for `frames` frames at 2 fps.
-fn apolloscape_fixture(path: &Path, vehicles: u32, frames: u32) {
-    let mut text = String::new();
-    for f in 0..frames {
-        let t = f64::from(f) * 0.5;
-        for v in 1..=vehicles {
-            let x = 100.0 + 10.0 * f64::from(v) + 8.0 * t;
-            let y = 50.0 + 3.5 * f64::from(v % 2) + 0.4 * (0.7 * t + f64::from(v)).sin();
-            text.push_str(&format!("{f} {v} 1 {x:.3} {y:.3} 40.0 4.5 1.8 1.5 0.0\r\n"));
-        }
-    }
-    std::fs::write(path, text).unwrap();
 }
 
 fn report(out: &Path) -> serde_json::Value {

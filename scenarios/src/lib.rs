@@ -20,6 +20,10 @@
 //! A scenario's traffic is either simulated ([`Scenario::simulated`]: road,
 //! traffic, ego and placed agents) or replayed from a file of recorded trajectories
 //! ([`Scenario::replay`]: the `[replay]` table, with no road or agents of its own).
+//! A replay of many files, a recording set ([`Scenario::recording_set`]), replays
+//! one of them per seed; this crate reads no trajectory file, so what it needs of
+//! each (span, ego) comes from a [`RecordingReader`] passed to
+//! [`resolve_with`] (the replay backend's crate has one).
 //!
 //! Options for specific backends are tables like any other ([`Scenario::backends`]):
 //! `[backend.native]` (no options yet), `[backend.sumo]` (`step_length_s`, which
@@ -57,6 +61,8 @@ mod library;
 mod load;
 mod locate;
 mod perception;
+mod recording_reader;
+mod recordings;
 mod scenario;
 pub mod spec;
 mod spread;
@@ -68,8 +74,10 @@ mod validate_replay;
 
 pub use drivers::{DriverModel, DriverParams, MAX_REACTION_S};
 pub use error::{Invalid, ScenarioError};
-pub use library::{BUILTINS, Builtin, ScenarioText, builtin, resolve, text_of};
+pub use library::{BUILTINS, Builtin, ScenarioText, builtin, resolve, resolve_with, text_of};
 pub use perception::{Perception, ScoreAgainst};
+pub use recording_reader::{NoReader, RecordingFacts, RecordingReader, Tracked};
+pub use recordings::{EgoRule, Recording, RecordingSet, Split, SplitPart};
 pub use scenario::{
     Arm, BackendOptions, Deviation, DeviationKind, EGO_ID, Ego, HighwayEnvId, HighwayEnvOptions,
     IntersectionRoad, Monitor, NativeOptions, Normal, OodOnset, PlacedAgent, Placement, Preset,

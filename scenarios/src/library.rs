@@ -1,6 +1,7 @@
 //! The built-in scenario library: `.toml` files compiled into the crate.
 
 use crate::error::ScenarioError;
+use crate::recording_reader::RecordingReader;
 use crate::scenario::Scenario;
 
 /// A built-in scenario, as text.
@@ -81,6 +82,15 @@ impl ScenarioText {
     pub fn load(&self) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml_str_in(&self.toml, &self.origin, &self.base)
     }
+
+    /// Parses and validates it, with `reader` reading what a recording set needs
+    /// of its files.
+    ///
+    /// # Errors
+    /// As [`Scenario::from_toml_str_in`], and a file of the set that cannot be read.
+    pub fn load_with(&self, reader: &dyn RecordingReader) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str_with(&self.toml, &self.origin, &self.base, reader)
+    }
 }
 
 /// The text of a built-in name or of a `.toml` file: a name without a path
@@ -122,4 +132,16 @@ pub fn text_of(name_or_path: &str) -> Result<ScenarioText, ScenarioError> {
 /// As [`text_of`] or [`ScenarioText::load`].
 pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
     text_of(name_or_path)?.load()
+}
+
+/// As [`resolve`], with `reader` reading what a recording set needs of its files.
+///
+/// # Errors
+///
+/// As [`resolve`], and a file of the set that cannot be read.
+pub fn resolve_with(
+    name_or_path: &str,
+    reader: &dyn RecordingReader,
+) -> Result<Scenario, ScenarioError> {
+    text_of(name_or_path)?.load_with(reader)
 }

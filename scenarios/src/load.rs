@@ -5,6 +5,8 @@ use std::path::Path;
 
 use crate::error::{Invalid, ScenarioError};
 use crate::locate::Locator;
+use crate::recording_reader::{NoReader, RecordingReader};
+use crate::recordings::{Recording, RecordingSet};
 use crate::scenario::{Scenario, Simulated, Source};
 use crate::spec::{ScenarioSpec, TrafficSpec};
 use crate::validate_agents::Cast;
@@ -15,6 +17,27 @@ fn required_table<'a, T>(field: &str, table: &'a Option<T>, what: &str) -> Resul
     table
         .as_ref()
         .ok_or_else(|| Invalid::new(field, format!("is required for {what}")))
+}
+
+/// The shortest recording of `set`, against which a set's timings are checked.
+fn shortest(set: &RecordingSet) -> Option<&Recording> {
+    set.recordings
+        .iter()
+        .min_by(|a, b| a.duration_s().total_cmp(&b.duration_s()))
+}
+
+/// `e`, saying which recording of `set` (if any) it was checked against.
+fn in_shortest(mut e: Invalid, set: Option<&RecordingSet>) -> Invalid {
+    if let Some(r) = set.and_then(shortest) {
+        e.message = format!(
+            "{} (checked against the set's shortest recording, {}, which lasts {} s; \
+             `replay.min_duration_s` leaves short recordings out)",
+            e.message,
+            r.file.display(),
+            r.duration_s()
+        );
+    }
+    e
 }
 
 impl Scenario {
@@ -35,7 +58,22 @@ impl Scenario {
     ///
     /// The first field that is out of range or inconsistent with the others.
     pub fn from_spec_in(spec: ScenarioSpec, base: &Path) -> Result<Scenario, Invalid> {
+        Scenario::from_spec_with(spec, base, &NoReader)
+    }
+
+    /// As [`Scenario::from_spec_in`], with `reader` reading what a recording set
+    /// (`replay.files`) needs of each of its files.
+    ///
+    /// # Errors
+    ///
+    /// As [`Scenario::from_spec_in`], and a file of the set that cannot be read.
+    pub fn from_spec_with(
+        spec: ScenarioSpec,
+        base: &Path,
+        reader: &dyn RecordingReader,
+    ) -> Result<Scenario, Invalid> {
         let step_s = validate::header(&spec.scenario)?;
+        let mut recordings = None;
         let (duration_s, step_s, sampling, source) = match &spec.replay {
             None => {
                 let (duration_s, step_s) = validate::simulated_timing(&spec.scenario, step_s)?;
@@ -67,27 +105,42 @@ impl Scenario {
             }
             Some(r) => {
                 validate_replay::nothing_simulated(&spec)?;
-                let replay = validate_replay::replay(r, base)?;
-                let duration_s = replay.end_s - replay.start_s;
+                let (replay, set) = validate_replay::replay(r, base, reader)?;
+                recordings = set;
+                let duration_s = recordings
+                    .as_ref()
+                    .and_then(shortest)
+                    .map_or(replay.end_s - replay.start_s, Recording::duration_s);
                 let step_s = validate::replay_step(step_s)?;
+                let field = match &recordings {
+                    Some(_) => "replay.files",
+                    None => "replay.end_s",
+                };
                 let (sampling, step_s) =
-                    validate::sampling(&spec.sampling, step_s, duration_s, "replay.end_s")?;
+                    validate::sampling(&spec.sampling, step_s, duration_s, field)
+                        .map_err(|e| in_shortest(e, recordings.as_ref()))?;
                 (duration_s, step_s, sampling, Source::Replay(replay))
             }
         };
-        let cast = match &source {
-            Source::Simulated(w) => Cast::Placed {
+        let cast = match (&source, &recordings) {
+            (Source::Simulated(w), _) => Cast::Placed {
                 agents: &w.agents,
                 road: &w.road,
             },
-            Source::Replay(r) => Cast::Recorded { ego: r.ego },
+            (Source::Replay(_), Some(set)) => Cast::RecordedSet {
+                has_ego: set.ego.is_some(),
+            },
+            (Source::Replay(r), None) => Cast::Recorded { ego: r.ego },
         };
         let monitor = validate_agents::monitor(&spec.monitor, cast)?;
-        let deviations = validate_agents::deviations(&spec.deviations, cast, duration_s)?;
-        let ood_onset = validate_agents::ood_onset(&spec.ood, &source, duration_s)?;
+        let in_set = |e| in_shortest(e, recordings.as_ref());
+        let deviations =
+            validate_agents::deviations(&spec.deviations, cast, duration_s).map_err(in_set)?;
+        let ood_onset =
+            validate_agents::ood_onset(&spec.ood, &source, duration_s).map_err(in_set)?;
         let backends = validate_backend::backends(&spec.backend, step_s, &source)?;
         let perception = crate::perception::perception(spec.perception.as_ref())?;
-        Ok(Scenario {
+        let scenario = Scenario {
             name: spec.scenario.name,
             description: spec.scenario.description,
             seed: spec.scenario.seed,
@@ -100,7 +153,10 @@ impl Scenario {
             ood_onset,
             backends,
             perception,
-        })
+            recordings,
+        };
+        let seed = scenario.seed;
+        Ok(scenario.with_seed(seed))
     }
 
     /// Parses and validates TOML text; `file` names its origin in error messages.
@@ -123,6 +179,21 @@ impl Scenario {
         file: &str,
         base: &Path,
     ) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str_with(text, file, base, &NoReader)
+    }
+
+    /// As [`Scenario::from_toml_str_in`], with `reader` reading what a recording
+    /// set needs of its files.
+    ///
+    /// # Errors
+    ///
+    /// As [`Scenario::from_toml_str`].
+    pub fn from_toml_str_with(
+        text: &str,
+        file: &str,
+        base: &Path,
+        reader: &dyn RecordingReader,
+    ) -> Result<Scenario, ScenarioError> {
         let locator = Locator::new(text);
         let spec: ScenarioSpec = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
@@ -133,7 +204,7 @@ impl Scenario {
                 message: e.message().trim().to_owned(),
             }
         })?;
-        Scenario::from_spec_in(spec, base).map_err(|e| ScenarioError::Invalid {
+        Scenario::from_spec_with(spec, base, reader).map_err(|e| ScenarioError::Invalid {
             file: file.to_owned(),
             line: locator.line_of_field(&e.field),
             field: e.field,

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use crate::drivers::{DriverModel, DriverParams};
 use crate::perception::Perception;
+use crate::recordings::{EgoRule, RecordingSet};
 
 /// Agent id of the ego vehicle. Placed agents have ids from 1; background vehicles
 /// get the ids after the largest placed id, in the order they appear.
@@ -29,6 +30,7 @@ pub struct Scenario {
     pub(crate) ood_onset: Option<OodOnset>,
     pub(crate) backends: BackendOptions,
     pub(crate) perception: Perception,
+    pub(crate) recordings: Option<RecordingSet>,
 }
 
 impl Scenario {
@@ -44,11 +46,28 @@ impl Scenario {
     pub fn seed(&self) -> u64 {
         self.seed
     }
-    /// The same scenario with another seed (any seed is valid).
+    /// The same scenario with another seed (any seed is valid). For a recording
+    /// set, the seed also picks the recording replayed
+    /// ([`RecordingSet::of_seed`]).
     #[must_use]
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;
+        if let (Some(r), Source::Replay(replay)) = (
+            self.recordings.as_ref().and_then(|set| set.of_seed(seed)),
+            &mut self.source,
+        ) {
+            replay.file.clone_from(&r.file);
+            replay.start_s = r.start_s;
+            replay.end_s = r.end_s;
+            replay.ego = r.ego;
+            self.duration_s = r.duration_s();
+        }
         self
+    }
+    /// The recording set, when the scenario replays one (`replay.files`); its
+    /// [`replay`](Self::replay) is then the recording of the current seed.
+    pub fn recording_set(&self) -> Option<&RecordingSet> {
+        self.recordings.as_ref()
     }
     /// Length of the run in seconds (simulated, or replayed from the recording).
     pub fn duration_s(&self) -> f64 {
@@ -741,15 +760,39 @@ impl fmt::Display for Scenario {
                 w.road.layout_name(),
                 w.road.lanes()
             )?,
-            Source::Replay(r) => write!(
-                f,
-                "{}: replay of {} ({}) from {} s to {} s, ",
-                self.name,
-                r.file.display(),
-                r.format.name(),
-                r.start_s,
-                r.end_s
-            )?,
+            Source::Replay(r) => match &self.recordings {
+                None => write!(
+                    f,
+                    "{}: replay of {} ({}) from {} s to {} s, ",
+                    self.name,
+                    r.file.display(),
+                    r.format.name(),
+                    r.start_s,
+                    r.end_s
+                )?,
+                Some(set) => write!(
+                    f,
+                    "{}: replay of {} recording(s) ({}{}{}), seed {} replays {}: ",
+                    self.name,
+                    set.recordings.len(),
+                    r.format.name(),
+                    match &set.split {
+                        Some(s) => format!(
+                            ", the {} part of {} file(s) split by seed {}",
+                            s.part.name(),
+                            set.matched,
+                            s.seed
+                        ),
+                        None => String::new(),
+                    },
+                    match set.too_short {
+                        0 => String::new(),
+                        n => format!(", {n} shorter than {} s left out", set.min_duration_s),
+                    },
+                    self.seed,
+                    r.file.display()
+                )?,
+            },
         }
         write!(
             f,
@@ -758,9 +801,12 @@ impl fmt::Display for Scenario {
         )?;
         match &self.source {
             Source::Simulated(w) => write!(f, "{} placed agent(s), ", w.agents.len())?,
-            Source::Replay(r) => match r.ego {
-                Some(id) => write!(f, "ego vehicle {id}, ")?,
-                None => write!(f, "no ego, ")?,
+            Source::Replay(r) => match (r.ego, self.recordings.as_ref().and_then(|s| s.ego)) {
+                (Some(id), Some(EgoRule::Longest)) => {
+                    write!(f, "ego vehicle {id} (the longest recorded), ")?;
+                }
+                (Some(id), _) => write!(f, "ego vehicle {id}, ")?,
+                (None, _) => write!(f, "no ego, ")?,
             },
         }
         write!(

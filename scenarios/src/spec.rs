@@ -81,22 +81,54 @@ pub struct HeaderSpec {
     pub step_s: Option<f64>,
 }
 
-/// `[replay]`: a file of recorded trajectories and the part of it to replay.
+/// `[replay]`: recorded trajectories, one file (`file`, a span of it) or a set of
+/// files (`files`, each replayed whole).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReplaySpec {
     /// The data file, relative to the scenario file.
-    pub file: String,
+    pub file: Option<String>,
+    /// A recording set: file names or glob patterns, relative to the scenario file.
+    pub files: Option<Vec<String>>,
     /// `ngsim`, `apolloscape` or `oodwatch`.
     pub format: String,
-    /// Recording time at which the run starts (default 0).
+    /// Recording time at which the run starts (default 0; one file only).
     pub start_s: Option<f64>,
-    /// Recording time at which the run ends.
-    pub end_s: f64,
-    /// The recorded vehicle that plays the ego (its neighbours are predicted).
-    pub ego: Option<i64>,
+    /// Recording time at which the run ends (one file only, required there).
+    pub end_s: Option<f64>,
+    /// The recorded vehicle that plays the ego (its neighbours are predicted): an
+    /// id (one file only), or the rule `"longest"`.
+    pub ego: Option<ReplayEgoSpec>,
     /// `apolloscape`: object types kept (default 1 and 2, the vehicles).
     pub object_types: Option<Vec<i64>>,
+    /// A recording set's split by file.
+    pub split: Option<SplitSpec>,
+    /// A recording set: recordings whose replayed span is shorter are left out.
+    pub min_duration_s: Option<f64>,
+}
+
+/// `replay.ego`: a recorded id or the name of a rule.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum ReplayEgoSpec {
+    /// A recorded id.
+    Id(i64),
+    /// A rule: `"longest"`.
+    Rule(String),
+}
+
+/// `replay.split = { part = .., validation = .., test = .., seed = .. }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SplitSpec {
+    /// `train`, `validation` or `test`.
+    pub part: String,
+    /// Share of the files in the validation part (default 0.2).
+    pub validation: Option<f64>,
+    /// Share of the files in the test part (default 0.2).
+    pub test: Option<f64>,
+    /// Seed of the shuffle (default 1).
+    pub seed: Option<u64>,
 }
 
 /// `[sampling]`: a preset, explicit values, or a preset with overrides.

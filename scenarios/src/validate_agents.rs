@@ -249,6 +249,12 @@ pub(crate) enum Cast<'a> {
         /// The recorded id of the ego, if any.
         ego: Option<u32>,
     },
+    /// The recordings of a set: their ids differ from file to file, so none may be
+    /// named.
+    RecordedSet {
+        /// Whether an ego rule gives each recording an ego.
+        has_ego: bool,
+    },
 }
 
 impl<'a> Cast<'a> {
@@ -269,6 +275,13 @@ impl<'a> Cast<'a> {
                 }
                 Ok((id, None))
             }
+            Cast::RecordedSet { .. } => Err(Invalid::new(
+                field,
+                format!(
+                    "names vehicle {id}, but the ids of a recording set (`replay.files`) differ \
+                     from file to file: watch with `radius_m` (with an ego rule) or `all = true`"
+                ),
+            )),
         }
     }
 }
@@ -322,6 +335,11 @@ pub(crate) fn monitor(m: &MonitorSpec, cast: Cast<'_>) -> Check<Monitor> {
         return Ok(Monitor::Agents { agents });
     }
     match (m.radius_m, cast) {
+        (Some(_), Cast::RecordedSet { has_ego: false }) => Err(Invalid::new(
+            "monitor.radius_m",
+            "watches the neighbours of the ego: give the set an ego rule \
+             (`replay.ego = \"longest\"`), or watch every vehicle with `all = true`",
+        )),
         (Some(_), Cast::Recorded { ego: None }) => Err(Invalid::new(
             "monitor.radius_m",
             "watches the neighbours of the ego: set `replay.ego` to the recorded vehicle \

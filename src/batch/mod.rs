@@ -422,6 +422,7 @@ fn run_and_write(
         calibration_file: Some(calibration.display().to_string()),
         predictor_label: Some(predictor_label(&spec.predictors[k.predictor])),
         duration_s: Some(seeded.duration_s()),
+        recording: seeded.replay().map(|r| r.file.display().to_string()),
         parameters,
         ..ResultFile::new(&result, prepared, &config)
     };

@@ -35,6 +35,9 @@ pub struct RunRecord {
     /// Whether it ran open loop (a replay).
     #[serde(default)]
     pub open_loop: bool,
+    /// The file a replay played.
+    #[serde(default)]
+    pub recording: Option<String>,
     /// The swept parameters of its point, by key (empty without a sweep).
     #[serde(default)]
     pub parameters: BTreeMap<String, serde_json::Value>,

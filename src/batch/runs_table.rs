@@ -61,6 +61,7 @@ pub fn header(parameters: &[String]) -> Vec<String> {
             "listen_from_s",
             "duration_s",
             "open_loop",
+            "recording",
         ]
         .map(str::to_owned),
     );
@@ -94,6 +95,7 @@ pub fn runs_csv(parameters: &[String], records: &[RunRecord]) -> anyhow::Result<
             format!("{}", r.listen_from_s),
             format!("{}", r.duration_s),
             r.open_loop.to_string(),
+            r.recording.clone().unwrap_or_default(),
         ];
         let policies: Vec<String> = Handover::ALL
             .iter()
@@ -161,6 +163,7 @@ mod tests {
             duration_s: 90.0,
             listen_from_s: 10.0,
             open_loop: false,
+            recording: None,
             parameters: [("takeover_s".to_owned(), serde_json::json!(2.5))].into(),
             detectors: vec![
                 verdict(DetectorKind::Mix, Some(41.0)),
@@ -181,7 +184,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
         let header: Vec<&str> = lines[0].split(',').collect();
-        assert_eq!(header.len(), 4 + 1 + 10 + 3 * POLICY_COLUMNS.len());
+        assert_eq!(header.len(), 4 + 1 + 11 + 3 * POLICY_COLUMNS.len());
         assert_eq!(
             &header[..6],
             [
@@ -195,16 +198,17 @@ mod tests {
         );
         assert_eq!(
             lines[1],
-            "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,\
+            "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,,\
              41,false,43.5,0,1,2.5,0.3,,,false,,1,1,2.5,0.3,,41,false,43.5,0,1,2.5,0.3,"
         );
         assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
     }
 
     #[test]
-    fn an_open_loop_run_leaves_the_policy_columns_empty() {
+    fn an_open_loop_run_names_its_recording_and_leaves_the_policy_columns_empty() {
         let r = RunRecord {
             open_loop: true,
+            recording: Some("data/r07.txt".to_owned()),
             outcomes: Vec::new(),
             parameters: Default::default(),
             ..record()
@@ -212,6 +216,6 @@ mod tests {
         let text = String::from_utf8(runs_csv(&[], &[r]).unwrap()).unwrap();
         let row = text.lines().nth(1).unwrap();
         assert!(row.ends_with(&",".repeat(18)), "{row}");
-        assert!(row.contains(",true,"), "{row}");
+        assert!(row.contains(",true,data/r07.txt,"), "{row}");
     }
 }

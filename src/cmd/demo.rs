@@ -62,7 +62,7 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         .with_context(|| format!("creating {}", args.out.display()))?;
     let scenarios = SCENARIOS
         .into_iter()
-        .map(scenarios::resolve)
+        .map(stack::sources::resolve)
         .collect::<Result<Vec<_>, _>>()?;
     let stages = 1 + scenarios
         .iter()
@@ -70,7 +70,7 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         .sum::<usize>();
     let progress = Progress::new(stages as u64);
 
-    let id = scenarios::resolve(ID_REFERENCE)?;
+    let id = stack::sources::resolve(ID_REFERENCE)?;
     progress.stage(format!("training ridge on 3 runs of {}", id.name()));
     let data = training_data(&AllBackends, args.backend, &id, 1, 3)?;
     let (train, validation) = data.split(0.2, 1)?;

@@ -41,7 +41,8 @@ pub struct PerturbArgs {
     /// Use the seeded black-box search instead of gradient ascent.
     #[arg(long)]
     black_box: bool,
-    /// Windows evaluated (taken evenly from one run).
+    /// Windows evaluated (taken evenly from one run, or from every recording of
+    /// a recording set).
     #[arg(long, value_name = "N", default_value_t = 500)]
     samples: usize,
     /// Seed of the run (and of the black-box search).
@@ -54,11 +55,15 @@ pub fn execute(args: PerturbArgs) -> anyhow::Result<()> {
     if !(args.bound_m.is_finite() && args.bound_m >= 0.0) || args.samples == 0 {
         bail!("--bound-m must be >= 0 and --samples at least 1");
     }
-    let scenario = scenarios::resolve(&args.scenario)?;
+    let scenario = stack::sources::resolve(&args.scenario)?;
     let spec = args.predictor.spec(args.model.clone())?;
     let predictor = predictor(&spec, &scenario)?;
     let backend = backend_for(&scenario, args.backend)?;
-    let all = training_data(&AllBackends, backend, &scenario, args.seed, 1)?;
+    // One run; a recording set's every recording.
+    let runs = scenario
+        .recording_set()
+        .map_or(1, |set| set.recordings.len() as u64);
+    let all = training_data(&AllBackends, backend, &scenario, args.seed, runs)?;
     let step = (all.len() / args.samples).max(1);
     let picked: Vec<_> = all
         .samples()
@@ -69,7 +74,13 @@ pub fn execute(args: PerturbArgs) -> anyhow::Result<()> {
         .collect();
     let data = predict::Dataset::new(picked, all.history_len(), all.horizon())?;
     let frame_step_s = scenario.sampling().frame_step_s;
-    let id = scenarios::resolve(ID_REFERENCE)?;
+    // Plausible kinematics come from the in-distribution data at hand: a
+    // recording's own (before its onset, if it has one), else the simulated
+    // in-distribution reference.
+    let id = match scenario.replay() {
+        Some(_) => scenario.clone(),
+        None => stack::sources::resolve(ID_REFERENCE)?,
+    };
     let limits = limits_of(&AllBackends, &id, reference_backend(&id, args.backend))?;
     let search = if args.black_box {
         Search::Random {

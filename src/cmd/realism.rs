@@ -22,7 +22,8 @@ pub struct RealismArgs {
     #[arg(value_name = "SCENARIO")]
     scenario: String,
     /// Recorded traffic to judge it against: data files (in `--format`, each
-    /// replayed whole, every vehicle watched) or replay scenarios (`.toml`).
+    /// replayed whole, every vehicle watched) or replay scenarios (`.toml`; a
+    /// recording set gives all its recordings).
     #[arg(long, value_name = "PATH", num_args = 1.., required = true)]
     against: Vec<PathBuf>,
     /// Layout of the data files: apolloscape, ngsim or oodwatch.
@@ -68,13 +69,14 @@ pub fn execute(args: RealismArgs) -> anyhow::Result<()> {
     if args.seeds == 0 {
         bail!("--seeds must be at least 1");
     }
-    let scenario = scenarios::resolve(&args.scenario)?;
+    let scenario = stack::sources::resolve(&args.scenario)?;
     let backend = stack::sources::backend_for(&scenario, args.backend)?;
     let recordings = args
         .against
         .iter()
         .map(|p| recording(p, args.format, &scenario))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<anyhow::Result<Vec<_>>>()?
+        .concat();
     let models = args
         .predictor
         .iter()
@@ -132,11 +134,15 @@ pub fn execute(args: RealismArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// One recording to profile: a replay scenario as it is, or a data file replayed
-/// whole with the sampling of `scenario`.
-fn recording(path: &Path, format: ReplayFormat, scenario: &Scenario) -> anyhow::Result<ProfileRun> {
+/// The recordings to profile: a replay scenario as it is (every recording of a
+/// recording set), or a data file replayed whole with the sampling of `scenario`.
+fn recording(
+    path: &Path,
+    format: ReplayFormat,
+    scenario: &Scenario,
+) -> anyhow::Result<Vec<ProfileRun>> {
     let replay = if path.extension().is_some_and(|e| e == "toml") {
-        let s = scenarios::resolve(&path.display().to_string())?;
+        let s = stack::sources::resolve(&path.display().to_string())?;
         if s.replay().is_none() {
             bail!(
                 "--against {}: `{}` is simulated; give recorded traffic (a data file or a replay scenario)",
@@ -164,10 +170,19 @@ fn recording(path: &Path, format: ReplayFormat, scenario: &Scenario) -> anyhow::
             b.future_frames
         );
     }
-    Ok(ProfileRun {
-        scenario: replay,
-        backend: sim::BackendKind::Replay,
-    })
+    let scenarios = match replay.recording_set() {
+        Some(set) => (1..=set.recordings.len() as u64)
+            .map(|seed| replay.clone().with_seed(seed))
+            .collect(),
+        None => vec![replay],
+    };
+    Ok(scenarios
+        .into_iter()
+        .map(|scenario| ProfileRun {
+            scenario,
+            backend: sim::BackendKind::Replay,
+        })
+        .collect())
 }
 
 /// The printed comparison.

@@ -46,7 +46,7 @@ pub struct RunArgs {
 
 /// Runs `run`.
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
-    let mut scenario = scenarios::resolve(&args.scenario)?;
+    let mut scenario = stack::sources::resolve(&args.scenario)?;
     if let Some(seed) = args.seed {
         scenario = scenario.with_seed(seed);
     }

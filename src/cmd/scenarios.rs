@@ -1,10 +1,10 @@
 //! `oodwatch scenarios`: list, show and validate scenario files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::{Args, Subcommand};
-use scenarios::{BUILTINS, Scenario, builtin};
+use scenarios::{BUILTINS, ScenarioText, builtin};
 
 /// Arguments of `scenarios`.
 #[derive(Debug, Args)]
@@ -41,7 +41,15 @@ pub fn execute(args: ScenariosArgs) -> anyhow::Result<()> {
             }
         }
         ScenariosCommand::Show { name } => print!("{}", builtin(&name)?.toml),
-        ScenariosCommand::Validate { file } => println!("ok: {}", Scenario::from_path(&file)?),
+        ScenariosCommand::Validate { file } => {
+            let text = ScenarioText {
+                toml: std::fs::read_to_string(&file)
+                    .with_context(|| format!("reading {}", file.display()))?,
+                origin: file.display().to_string(),
+                base: file.parent().map(Path::to_owned).unwrap_or_default(),
+            };
+            println!("ok: {}", text.load_with(&sim::replay::FactsReader)?);
+        }
     }
     Ok(())
 }

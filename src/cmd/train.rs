@@ -34,9 +34,10 @@ pub struct TrainArgs {
     /// Seed of the first run; the runs use consecutive seeds, the validation split too.
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
-    /// Simulated runs of the scenario.
-    #[arg(long, value_name = "N", default_value_t = 3)]
-    runs: u64,
+    /// Runs of the scenario (default: 3 simulated runs; every recording of a
+    /// recording set).
+    #[arg(long, value_name = "N")]
+    runs: Option<u64>,
     /// Ridge regularisation.
     #[arg(long, value_name = "L", default_value_t = 1e-2)]
     lambda: f64,
@@ -50,10 +51,12 @@ pub struct TrainArgs {
 
 /// Runs `train`.
 pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
-    if args.runs == 0 {
+    if args.runs == Some(0) {
         bail!("--runs must be at least 1");
     }
-    let scenario = scenarios::resolve(&args.scenario)?;
+    let scenario = stack::sources::resolve(&args.scenario)?;
+    let set = scenario.recording_set().map(|s| s.recordings.len() as u64);
+    let runs = args.runs.unwrap_or(set.unwrap_or(3));
     if scenario.is_ood() {
         bail!(
             "`{}` has an OOD onset; learned predictors are trained on in-distribution scenarios only",
@@ -66,7 +69,7 @@ pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
         backend,
         &scenario,
         args.seed,
-        args.runs,
+        runs,
     )?;
     let (train, validation) = data.split(0.2, args.seed)?;
     let model = match args.predictor {
@@ -88,8 +91,16 @@ pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
         validation.mean_errors(predictor.as_ref())?,
         validation.mean_errors(&cv)?,
     );
-    let note = match scenario.replay() {
-        Some(r) => format!(
+    let note = match (scenario.recording_set(), scenario.replay()) {
+        (Some(set), _) => format!(
+            "{} on {} of the {} recording(s) of `{}` from seed {}",
+            predictor.name(),
+            stack::sources::distinct_runs(&scenario, runs),
+            set.recordings.len(),
+            scenario.name(),
+            args.seed
+        ),
+        (None, Some(r)) => format!(
             "{} on the recording of `{}` ({}, {} s to {} s)",
             predictor.name(),
             scenario.name(),
@@ -97,10 +108,10 @@ pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
             r.start_s,
             r.end_s
         ),
-        None => format!(
+        (None, None) => format!(
             "{} on {} runs of `{}` from seed {}",
             predictor.name(),
-            args.runs,
+            runs,
             scenario.name(),
             args.seed
         ),

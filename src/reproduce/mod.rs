@@ -71,8 +71,8 @@ pub struct Settings {
 /// Runs the reproduction and writes `report.md`, `report.json`, `figures/` and
 /// `models/` under `settings.out`.
 pub fn run(settings: &Settings) -> anyhow::Result<Report> {
-    let id = scenarios::resolve(&settings.id)?;
-    let ood = scenarios::resolve(&settings.ood)?;
+    let id = stack::sources::resolve(&settings.id)?;
+    let ood = stack::sources::resolve(&settings.ood)?;
     if id.is_ood() {
         bail!(
             "`{}` has an OOD onset: the in-distribution reference must have none",

@@ -168,7 +168,7 @@ fn pool_config(sc: &scenarios::Scenario) -> MonitorConfig {
 /// Fits `side` of the errors of the constant-velocity predictor on `name`
 /// (runs with seeds 1–3) and says how many errors there were.
 fn fitted(name: &str, post: bool) -> Result<(Gmm, usize), Box<dyn Error>> {
-    let sc = scenarios::resolve(name)?;
+    let sc = stack::sources::resolve(name)?;
     let s = sc.sampling();
     let cv = ConstantVelocity::new(s.history_frames, s.future_frames)?;
     let pools = collect_pools(&mut NativeBackend::new(), &sc, 1..4, &cv, &pool_config(&sc))?;

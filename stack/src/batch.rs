@@ -285,7 +285,8 @@ impl BatchSpec {
             .iter()
             .map(|s| {
                 if !sweeps_scenarios {
-                    return scenarios::resolve(s).with_context(|| format!("batch scenario `{s}`"));
+                    return crate::sources::resolve(s)
+                        .with_context(|| format!("batch scenario `{s}`"));
                 }
                 let text = scenarios::text_of(s)?;
                 let within = || format!("batch scenario `{s}` at the sweep point {}", pt.folder());
@@ -293,7 +294,7 @@ impl BatchSpec {
                     .apply_scenario(&self.sweep, &text.toml)
                     .with_context(within)?;
                 scenarios::ScenarioText { toml, ..text }
-                    .load()
+                    .load_with(&sim::replay::FactsReader)
                     .with_context(within)
             })
             .collect()

@@ -138,27 +138,35 @@ pub fn same_sampling(a: &Scenario, b: &Scenario) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Kinematic limits of plausible histories, measured on one run of the
-/// in-distribution `reference` on `backend`: on its windows whose future ends
-/// before its onset, if it has one.
+/// Kinematic limits of plausible histories, measured on the in-distribution
+/// `reference` on `backend` (one run; for a recording set, every recording of
+/// it): on its windows whose future ends before its onset, if it has one.
 pub fn limits_of(
     backends: &dyn BackendFactory,
     reference: &Scenario,
     backend: BackendKind,
 ) -> anyhow::Result<KinematicLimits> {
     let s = reference.sampling();
-    let seeded = reference.clone().with_seed(CALIBRATION_SEED);
-    let frames = record_frames(backends.make(backend)?.as_mut(), &seeded)
-        .with_context(|| format!("running `{}`", reference.name()))?;
-    let onset_s = sim::onset::OnsetWatch::of_frames(&seeded, &frames);
-    let frames = sim::perception::observe_run(&seeded, &frames);
+    let seeds: Vec<u64> = match reference.recording_set() {
+        Some(set) => (1..=set.recordings.len() as u64).collect(),
+        None => vec![CALIBRATION_SEED],
+    };
     let horizon_s = s.future_frames as f64 * s.frame_step_s;
-    let before_onset = |made_s: f64| onset_s.is_none_or(|onset| made_s + horizon_s < onset);
-    let samples = windows(&tracks(&frames), s.history_frames, s.future_frames, 1)
-        .into_iter()
-        .filter(|w| before_onset(w.made_s))
-        .map(|w| w.sample)
-        .collect();
+    let mut samples = Vec::new();
+    for seed in seeds {
+        let seeded = reference.clone().with_seed(seed);
+        let frames = record_frames(backends.make(backend)?.as_mut(), &seeded)
+            .with_context(|| format!("running `{}` with seed {seed}", reference.name()))?;
+        let onset_s = sim::onset::OnsetWatch::of_frames(&seeded, &frames);
+        let frames = sim::perception::observe_run(&seeded, &frames);
+        let before_onset = |made_s: f64| onset_s.is_none_or(|onset| made_s + horizon_s < onset);
+        samples.extend(
+            windows(&tracks(&frames), s.history_frames, s.future_frames, 1)
+                .into_iter()
+                .filter(|w| before_onset(w.made_s))
+                .map(|w| w.sample),
+        );
+    }
     let data = Dataset::new(samples, s.history_frames, s.future_frames).with_context(|| {
         format!(
             "no complete in-distribution window in `{}` to measure plausible kinematics on",
@@ -373,7 +381,7 @@ impl Plan {
         let predictor = predictor(&o.predictor, scenario)?;
         let given = |name: &Option<String>, flag: &str| {
             name.as_deref()
-                .map(|n| scenarios::resolve(n).with_context(|| format!("{flag} `{n}`")))
+                .map(|n| crate::sources::resolve(n).with_context(|| format!("{flag} `{n}`")))
                 .transpose()
         };
         let refs = references(
@@ -449,9 +457,16 @@ impl Plan {
         ));
         let mut calibrated = calibrate_pools(&pools, &spec)?;
         let hours = o.calibration_hours;
+        let basis = match refs.id.recording_set() {
+            Some(set) => format!(
+                "the {} recording(s) of {} (every fifth held out)",
+                set.recordings.len(),
+                refs.id.name()
+            ),
+            None => format!("{hours} h of {} driving", refs.id.name()),
+        };
         stage(format!(
-            "calibrating the handover at system level on {hours} h of {} driving",
-            refs.id.name()
+            "calibrating the handover at system level on {basis}"
         ));
         let target = SystemSpec {
             per_hour: 1.0 / config.mtfa_hours(scenario.sampling().frame_step_s),
@@ -470,12 +485,7 @@ impl Plan {
         let predictor_id = predictor_identity(&o.predictor);
         let cache = cache.as_ref().map(|c| (c, predictor_id.as_str()));
         calibrate_at_system_level(&runs, &spec, &target, &mut calibrated.calibration, cache)
-            .with_context(|| {
-                format!(
-                    "calibrating the handover on {hours} h of `{}` driving",
-                    refs.id.name()
-                )
-            })?;
+            .with_context(|| format!("calibrating the handover on {basis}"))?;
         Ok(Prepared {
             predictor,
             calibrated,

@@ -19,6 +19,16 @@ pub const OOD_REFERENCE: &str = "intersection-ood";
 /// Traffic placed at time 0 settles for this long before the detectors listen.
 pub const SETTLE_S: f64 = 10.0;
 
+/// The scenario named `name_or_path` (a built-in name or a TOML file), loaded
+/// with the replay backend's reader so that it may be a recording set
+/// (`replay.files`). Commands load every scenario through this.
+///
+/// # Errors
+/// As [`scenarios::resolve`], and a file of a recording set that cannot be read.
+pub fn resolve(name_or_path: &str) -> Result<Scenario, scenarios::ScenarioError> {
+    scenarios::resolve_with(name_or_path, &sim::replay::FactsReader)
+}
+
 /// The backend that runs `scenario`, given the `--backend` asked for (if any).
 ///
 /// # Errors
@@ -55,13 +65,14 @@ pub fn reference_backend(reference: &Scenario, requested: Option<BackendKind>) -
     }
 }
 
-/// How many distinct runs `asked` seeds of `scenario` make: a replay is one
-/// recording whatever the seed, so it runs once.
+/// How many distinct runs `asked` seeds of `scenario` make: a replay of one file
+/// is the same recording whatever the seed, so it runs once; a recording set's
+/// seeds replay its recordings in turn, so it runs at most once per recording.
 pub fn distinct_runs(scenario: &Scenario, asked: u64) -> u64 {
-    if scenario.replay().is_some() {
-        asked.min(1)
-    } else {
-        asked
+    match (scenario.recording_set(), scenario.replay()) {
+        (Some(set), _) => asked.min(set.recordings.len() as u64),
+        (None, Some(_)) => asked.min(1),
+        (None, None) => asked,
     }
 }
 
@@ -118,12 +129,12 @@ pub fn references(
              --id-scenario (another span of the recording, or a simulated scenario)",
             scenario.name()
         ),
-        None => scenarios::resolve(ID_REFERENCE)?,
+        None => resolve(ID_REFERENCE)?,
     };
     let ood = match ood {
         Some(ood) => ood,
         None if onset => scenario.clone(),
-        None => scenarios::resolve(OOD_REFERENCE)?,
+        None => resolve(OOD_REFERENCE)?,
     };
     Ok(References { id, ood, same })
 }

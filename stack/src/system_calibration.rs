@@ -23,8 +23,6 @@
 //! A recording is one run, whatever the hours asked: calibrated on a replay, the
 //! "held-out" rate is that of the same recording, and says so only by its hours.
 
-use std::ops::Range;
-
 use anyhow::Context;
 use detector::{AlarmRule, AnyDetector, ChiSquare, Detector, DetectorKind, DetectorOptions};
 use predict::Predictor;
@@ -145,10 +143,34 @@ pub struct SystemSpec {
 
 impl SystemSpec {
     /// The seeds of `hours` of listening on `reference` from `first`.
-    fn seeds(&self, reference: &Scenario, settle_s: f64, hours: f64, first: u64) -> Range<u64> {
+    fn seeds(&self, reference: &Scenario, settle_s: f64, hours: f64, first: u64) -> Vec<u64> {
         let listen_s = (reference.duration_s() - settle_s).max(reference.step_s());
         let runs = (hours * HOUR_S / listen_s).ceil().max(1.0) as u64;
-        first..first + crate::sources::distinct_runs(reference, runs)
+        (first..first + crate::sources::distinct_runs(reference, runs)).collect()
+    }
+
+    /// The seeds that calibrate and those that validate on `reference`. A
+    /// recording set holds its recordings out: every fifth (at least one) validates,
+    /// the others calibrate, each recording once. Simulated references run `hours`
+    /// and `validation_hours` of fresh seeds; a single recording does both (it
+    /// cannot be held out).
+    fn fit_and_check(&self, reference: &Scenario, settle_s: f64) -> (Vec<u64>, Vec<u64>) {
+        match reference.recording_set() {
+            Some(set) if set.recordings.len() >= 2 => {
+                let n = set.recordings.len() as u64;
+                let held_out = |seed: u64| seed.is_multiple_of(5) || (n < 5 && seed == n);
+                (1..=n).partition(|&seed| !held_out(seed))
+            }
+            _ => (
+                self.seeds(reference, settle_s, self.hours, self.first_seed),
+                self.seeds(
+                    reference,
+                    settle_s,
+                    self.validation_hours,
+                    self.first_seed + VALIDATION_SEED_OFFSET,
+                ),
+            ),
+        }
     }
 }
 
@@ -210,7 +232,7 @@ pub struct ReferenceRuns<'a> {
 pub fn envelopes(
     runs: &ReferenceRuns<'_>,
     config: &MonitorConfig,
-    seeds: Range<u64>,
+    seeds: Vec<u64>,
 ) -> anyhow::Result<Vec<Vec<Envelope>>> {
     let slots = config.slots.len();
     let (reference, loop_config) = (runs.reference, &runs.experiment.loop_config);
@@ -272,14 +294,8 @@ pub fn calibrate_system(
             crate::sources::settle_s(reference),
         )
     };
-    let fit_seeds = spec.seeds(reference, config.settle_s, spec.hours, spec.first_seed);
-    let check_seeds = spec.seeds(
-        reference,
-        config.settle_s,
-        spec.validation_hours,
-        spec.first_seed + VALIDATION_SEED_OFFSET,
-    );
-    let fit_runs = fit_seeds.end - fit_seeds.start;
+    let (fit_seeds, check_seeds) = spec.fit_and_check(reference, config.settle_s);
+    let fit_runs = fit_seeds.len();
     let fit = envelopes(runs, &config, fit_seeds)?;
     let check = envelopes(runs, &config, check_seeds)?;
     // Without a single scored prediction there is nothing to set a threshold on

@@ -594,3 +594,64 @@ fn a_history_perturbation_of_a_recorded_vehicle_is_executed_by_the_monitor() {
         "{perturbed_at:?}"
     );
 }
+
+#[test]
+fn a_recording_set_reads_each_files_span_and_longest_vehicle_and_replays_it() {
+    let dir = folder("set");
+    // File k: vehicle 10 + k from frame 1 to 14 + k, vehicle 2 from frame 0 to 9,
+    // and a pedestrian (not kept) in every frame 0 to 30.
+    for k in 0..3_i64 {
+        let mut text = String::new();
+        for f in 0..=30_i64 {
+            text.push_str(&format!(
+                "{f} 77 3 0.0 {} 0.0 0.5 0.5 1.7 0.0\r\n",
+                f as f64
+            ));
+            if f <= 9 {
+                text.push_str(&format!(
+                    "{f} 2 1 {} 5.0 0.0 4.0 1.8 1.5 0.0\r\n",
+                    4.0 * f as f64
+                ));
+            }
+            if (1..=14 + k).contains(&f) {
+                let x = 3.0 * f as f64;
+                text.push_str(&format!("{f} {} 2 {x} 0.0 0.0 9.0 2.5 3.2 0.0\r\n", 10 + k));
+            }
+        }
+        write(&dir, &format!("result_{k}_frame.txt"), &text);
+    }
+    let toml = dir.join("set.toml");
+    std::fs::write(
+        &toml,
+        "[scenario]\nname = \"set\"\ndescription = \"A set\"\nseed = 1\n\n[sampling]\n\
+         preset = \"apolloscape\"\nhistory_frames = 2\nfuture_frames = 2\n\n[replay]\n\
+         files = [\"result_*_frame.txt\"]\nformat = \"apolloscape\"\nego = \"longest\"\n\n\
+         [monitor]\nradius_m = 100.0\n",
+    )
+    .unwrap();
+    let s = stack::sources::resolve(toml.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.recording_set().unwrap().recordings.len(), 3);
+    assert_eq!(stack::sources::distinct_runs(&s, 100), 3);
+    let third = s.clone().with_seed(3);
+    let r = third.replay().unwrap();
+    assert!(
+        r.file.ends_with("result_2_frame.txt"),
+        "{}",
+        r.file.display()
+    );
+    // Vehicle 12 (14 + 2 frames) outlasts vehicle 2 (10); the pedestrian is not a
+    // vehicle. Its span: frames 1 to 16.
+    assert_eq!((r.ego, r.start_s, r.end_s), (Some(12), 0.5, 8.0));
+    let mut world = replay(&third).unwrap();
+    assert_eq!(world.frame().agent(EGO_ID).unwrap().x_m, 3.0);
+    assert!(world.frame().agent(2).is_some());
+    let mut last = world.frame().clone();
+    while world.step().is_ok() {
+        last = world.frame().clone();
+    }
+    assert_eq!(last.time_s, 7.5);
+    assert_eq!(last.agent(EGO_ID).unwrap().x_m, 48.0);
+    // Without the reader, the scenarios crate alone refuses the set.
+    let err = scenarios::resolve(toml.to_str().unwrap()).expect_err("no reader");
+    assert!(err.to_string().contains("through oodwatch"), "{err}");
+}

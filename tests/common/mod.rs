@@ -99,6 +99,21 @@ pub fn tree(out: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     found
 }
 
+/// An ApolloScape-layout file: `vehicles` cars driving east at 8 m/s, 10 m apart
+/// in two rows, each weaving gently, for `frames` frames at 2 fps.
+pub fn apolloscape_fixture(path: &Path, vehicles: u32, frames: u32) {
+    let mut text = String::new();
+    for f in 0..frames {
+        let t = f64::from(f) * 0.5;
+        for v in 1..=vehicles {
+            let x = 100.0 + 10.0 * f64::from(v) + 8.0 * t;
+            let y = 50.0 + 3.5 * f64::from(v % 2) + 0.4 * (0.7 * t + f64::from(v)).sin();
+            text.push_str(&format!("{f} {v} 1 {x:.3} {y:.3} 40.0 4.5 1.8 1.5 0.0\r\n"));
+        }
+    }
+    std::fs::write(path, text).unwrap();
+}
+
 /// The folder of real recordings shared with the project (`../shared/realdata`),
 /// if this checkout has it. Tests that need it print a notice and skip without it.
 pub fn realdata() -> Option<PathBuf> {

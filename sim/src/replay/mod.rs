@@ -93,15 +93,18 @@ fn read(replay: &Replay) -> Result<Table, ReplayError> {
         let last = (replay.end_s / step_s + TIME_TOLERANCE_S).ceil() as i64 + 1;
         first..=last
     };
-    match replay.format {
-        ReplayFormat::Ngsim => ngsim::read(&replay.file, keep(ngsim::STEP_S)),
-        ReplayFormat::Apolloscape => apolloscape::read(
-            &replay.file,
-            keep(apolloscape::STEP_S),
-            &replay.object_types,
-        ),
-        ReplayFormat::Oodwatch => oodwatch::read(&replay.file),
-    }
+    let step_s = match replay.format {
+        ReplayFormat::Ngsim => ngsim::STEP_S,
+        ReplayFormat::Apolloscape => apolloscape::STEP_S,
+        // Read whole: its own times.
+        ReplayFormat::Oodwatch => 1.0,
+    };
+    read_rows(
+        &replay.file,
+        replay.format,
+        &replay.object_types,
+        keep(step_s),
+    )
 }
 
 /// The recording times of the first and last frame of `file` in `format` (for
@@ -116,22 +119,85 @@ pub fn span(
 ) -> Result<(f64, f64), ReplayError> {
     #[allow(clippy::reversed_empty_ranges)]
     let none = 1..=0;
-    let table = match format {
-        ReplayFormat::Ngsim => ngsim::read(file, none)?,
-        ReplayFormat::Apolloscape => apolloscape::read(file, none, object_types)?,
-        ReplayFormat::Oodwatch => oodwatch::read(file)?,
-    };
-    let time = |n: i64| match &table.times_s {
+    let table = read_rows(file, format, object_types, none)?;
+    first_and_last(&table)
+}
+
+/// The rows of `file` in the frames `keep`.
+fn read_rows(
+    file: &std::path::Path,
+    format: ReplayFormat,
+    object_types: &[u8],
+    keep: std::ops::RangeInclusive<i64>,
+) -> Result<Table, ReplayError> {
+    match format {
+        ReplayFormat::Ngsim => ngsim::read(file, keep),
+        ReplayFormat::Apolloscape => apolloscape::read(file, keep, object_types),
+        ReplayFormat::Oodwatch => oodwatch::read(file),
+    }
+}
+
+/// The recording time of frame `n` of `table`.
+fn time_of(table: &Table, n: i64) -> f64 {
+    match &table.times_s {
         Some(times) => times.get(&n).copied().unwrap_or(n as f64 * table.step_s),
         None => n as f64 * table.step_s,
-    };
+    }
+}
+
+/// The recording times of the first and last frame of `table`.
+fn first_and_last(table: &Table) -> Result<(f64, f64), ReplayError> {
     match table.frames {
-        Some((lo, hi)) => Ok((time(lo), time(hi))),
+        Some((lo, hi)) => Ok((time_of(table, lo), time_of(table, hi))),
         None => Err(ReplayError::Mismatch {
             file: table.file.clone(),
             field: "replay.file",
             message: "holds no frame".to_owned(),
         }),
+    }
+}
+
+/// Reads what a recording set needs of each of its files: the span and the
+/// vehicle the ego rule picks (see [`scenarios::RecordingReader`]). Scenarios
+/// loaded with it may name recording sets.
+pub struct FactsReader;
+
+impl scenarios::RecordingReader for FactsReader {
+    fn facts(
+        &self,
+        file: &std::path::Path,
+        format: ReplayFormat,
+        object_types: &[u8],
+    ) -> Result<scenarios::RecordingFacts, String> {
+        let table = read_rows(file, format, object_types, i64::MIN..=i64::MAX)
+            .map_err(|e| e.to_string())?;
+        let (start_s, end_s) = first_and_last(&table).map_err(|e| e.to_string())?;
+        // Frames, first and last frame of each vehicle.
+        let mut seen: BTreeMap<AgentId, (usize, i64, i64)> = BTreeMap::new();
+        for row in &table.rows {
+            let e = seen.entry(row.id).or_insert((0, row.frame, row.frame));
+            *e = (e.0 + 1, e.1.min(row.frame), e.2.max(row.frame));
+        }
+        // The most frames wins; among equals the lowest id (the first in the map).
+        let longest = seen
+            .iter()
+            .fold(
+                None::<(AgentId, (usize, i64, i64))>,
+                |best, (&id, &v)| match best {
+                    Some((_, b)) if b.0 >= v.0 => best,
+                    _ => Some((id, v)),
+                },
+            )
+            .map(|(id, (_, first, last))| scenarios::Tracked {
+                id,
+                first_s: time_of(&table, first),
+                last_s: time_of(&table, last),
+            });
+        Ok(scenarios::RecordingFacts {
+            start_s,
+            end_s,
+            longest,
+        })
     }
 }
 
@@ -189,10 +255,7 @@ impl TrafficBackend for ReplayBackend {
             field,
             message,
         };
-        let recorded = |n: i64| match &table.times_s {
-            Some(times) => times.get(&n).copied().unwrap_or(n as f64 * table.step_s),
-            None => n as f64 * table.step_s,
-        };
+        let recorded = |n: i64| time_of(table, n);
         let Some((first, last)) = table.frames else {
             return Err(mismatch("replay.file", "holds no rows".to_owned()).into());
         };
