@@ -149,8 +149,8 @@ impl<'a> ResultFile<'a> {
 pub struct DeviationRecord {
     /// Start.
     pub time_s: f64,
-    /// The deviating agent.
-    pub agent: u32,
+    /// The deviating agent (null: a history perturbation of every watched agent).
+    pub agent: Option<u32>,
     /// Its kind.
     pub kind: &'static str,
     /// `world` (behavioural) or `monitor` (observation-level).

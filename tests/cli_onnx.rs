@@ -147,6 +147,9 @@ fn the_quick_reproduction_runs_an_onnx_model_beside_constant_velocity() {
     }
     assert!(out.join("figures/fig9-native-onnx.png").is_file());
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("Predictors: cv, onnx."), "{md}");
+    assert!(
+        md.contains("Predictors: cv, onnx (learned ones trained on `straight-id`)."),
+        "{md}"
+    );
     assert!(md.contains("\n## native/onnx"), "{md}");
 }

@@ -258,3 +258,63 @@ fn a_failing_part_is_listed_and_the_report_still_written() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Incomplete: these parts failed"));
 }
+
+/// The paper's ApolloScape experiment on the real recordings: learned predictors
+/// trained on the training part, pre-change errors from the validation part,
+/// post-change errors from the perturbed test part, each part used whole; the
+/// report puts the recorded stacks beside the paper's ApolloScape numbers.
+#[test]
+fn quick_reproduction_on_the_apolloscape_parts_sits_beside_the_papers_numbers() {
+    if common::realdata().is_none() {
+        return;
+    }
+    let out = dir("apolloscape");
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/replay");
+    let part = |name: &str| docs.join(format!("apolloscape-{name}.toml"));
+    let o = oodwatch(&[
+        "reproduce",
+        "--quick",
+        "--backends",
+        "replay",
+        "--predictors",
+        "cv,ridge",
+        "--train-scenario",
+        part("train").to_str().unwrap(),
+        "--id-scenario",
+        part("validation").to_str().unwrap(),
+        "--ood",
+        part("perturbed").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report: Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["train_scenario"], "apolloscape-train");
+    assert_eq!(
+        report["pool_runs"],
+        serde_json::json!([11, 11]),
+        "each part whole"
+    );
+    assert_eq!(report["loop_runs"], 11);
+    for st in report["stacks"].as_array().unwrap() {
+        let rows = st["table6"]["rows"].as_array().unwrap();
+        let (clean, attacked) = (rows[0][1].as_f64().unwrap(), rows[0][2].as_f64().unwrap());
+        assert!(attacked > clean, "the attack raises ADE: {rows:?}");
+    }
+    for c in report["claims"].as_array().unwrap() {
+        if c["guaranteed"] == true {
+            assert_eq!(c["verdict"], "supported", "{}: {:#}", c["id"], c["details"]);
+        }
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Recorded traffic beside the paper's ApolloScape numbers"));
+    assert!(
+        md.contains("| the paper (GRIP++) | 1.68 | 4.15 | +147 % |"),
+        "{md}"
+    );
+}

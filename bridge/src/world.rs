@@ -140,8 +140,9 @@ impl Active {
             DeviationKind::Braking { decel_mps2 } => Action::Braking { decel_mps2 },
             other => return Err(BackendError::NotBehavioural(other.name())),
         };
+        let agent = d.agent.ok_or(BackendError::NotBehavioural(d.kind.name()))?;
         Ok(Active {
-            agent: d.agent,
+            agent,
             elapsed_s: 0.0,
             duration_s: d.duration_s,
             action,
@@ -175,7 +176,7 @@ mod tests {
     fn lateral_steps_add_up_to_the_total() {
         let d = Deviation {
             time_s: 1.0,
-            agent: 1,
+            agent: Some(1),
             duration_s: 2.0,
             kind: DeviationKind::LateLaneChange {
                 direction: Side::Right,

@@ -60,7 +60,7 @@ fn a_failed_run_ends_with_an_error_and_the_next_run_is_unaffected() {
     }
     let vanished = Deviation {
         time_s: 2.0,
-        agent: 4_000,
+        agent: Some(4_000),
         duration_s: 1.0,
         kind: DeviationKind::Braking { decel_mps2: 2.0 },
     };

@@ -58,7 +58,10 @@ pub fn event(event: &Event) -> (&'static str, &'static str, [u8; 3], String) {
             "deviation",
             L::INFO,
             TARGET,
-            format!("agent {agent} starts deviating: {kind}"),
+            match agent {
+                Some(agent) => format!("agent {agent} starts deviating: {kind}"),
+                None => format!("every watched agent starts deviating: {kind}"),
+            },
         ),
         Event::Alarm => (
             "alarm",

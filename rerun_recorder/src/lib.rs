@@ -455,7 +455,10 @@ impl Recorder for RerunRecorder {
         self.onset_seen |= *event == Event::OodOnset;
         let (name, level, colour, text) = draw::event(event);
         let at = match event {
-            Event::Deviation { agent, .. } | Event::Collision { agent } => *agent,
+            Event::Deviation {
+                agent: Some(agent), ..
+            }
+            | Event::Collision { agent } => *agent,
             _ => EGO_ID,
         };
         if let Some([x, y, _]) = self.position(at) {

@@ -615,8 +615,9 @@ impl DeviationKind {
 pub struct Deviation {
     /// Start time, inside the run.
     pub time_s: f64,
-    /// The deviating agent, a placed agent.
-    pub agent: u32,
+    /// The deviating agent (a placed or recorded one); `None` only for a history
+    /// perturbation of every watched agent.
+    pub agent: Option<u32>,
     /// Duration, positive.
     pub duration_s: f64,
     /// What happens.

@@ -316,8 +316,8 @@ pub struct MonitorSpec {
 pub struct DeviationSpec {
     /// Start time.
     pub time_s: f64,
-    /// Agent id.
-    pub agent: i64,
+    /// Agent id (a history perturbation without one perturbs every watched agent).
+    pub agent: Option<i64>,
     /// `lateral-drift`, `braking`, `late-lane-change` or `history-perturbation`.
     pub kind: String,
     /// Duration.

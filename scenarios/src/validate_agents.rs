@@ -370,7 +370,6 @@ pub(crate) fn deviations(
                 format!("is at or after the end of the run ({duration_s} s), got {time_s}"),
             ));
         }
-        let (agent_id, placed) = cast.agent(&field("agent"), d.agent)?;
         let duration_s_dev = positive(&field("duration_s"), d.duration_s)?;
         let kinds = [
             ("lateral-drift", 0u8),
@@ -379,6 +378,23 @@ pub(crate) fn deviations(
             ("history-perturbation", 3),
         ];
         let kind_code = one_of(&field("kind"), &d.kind, &kinds)?;
+        let (agent_id, placed) = match d.agent {
+            Some(id) => {
+                let (id, placed) = cast.agent(&field("agent"), id)?;
+                (Some(id), placed)
+            }
+            None if kind_code == 3 => (None, None),
+            None => {
+                return Err(Invalid::new(
+                    field("agent"),
+                    format!(
+                        "is required for kind `{}` (only a history perturbation may leave it \
+                         out, to perturb every watched agent)",
+                        d.kind
+                    ),
+                ));
+            }
+        };
         let what = format!("kind `{}`", d.kind);
         let (offset, decel, direction, magnitude) =
             (d.offset_m, d.decel_mps2, &d.direction, d.magnitude_m);

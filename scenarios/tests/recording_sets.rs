@@ -294,6 +294,29 @@ fn what_a_recording_set_cannot_have_is_refused_by_field() {
         "replay.split.part",
         "expected one of `train`, `validation`, `test`",
     );
+    let perturb = |agent: &str| {
+        format!(
+            "{}\n[[deviations]]\ntime_s = 5.0\n{agent}kind = \"history-perturbation\"\n\
+             duration_s = 2.0\nmagnitude_m = 0.5\n",
+            text(set, all)
+        )
+    };
+    let every = load(&d, &perturb(""), &reader).unwrap();
+    assert_eq!(every.deviations()[0].agent, None, "every watched agent");
+    fails(
+        &d,
+        &reader,
+        &perturb("agent = 3\n"),
+        "deviations[0].agent",
+        "differ from file to file",
+    );
+    fails(
+        &d,
+        &reader,
+        &perturb("").replace("history-perturbation", "braking"),
+        "deviations[0].agent",
+        "is required for kind `braking`",
+    );
     // One file takes neither a split nor a rule.
     fails(
         &d,

@@ -13,8 +13,8 @@ use crate::frame::{AgentId, Frame};
 pub struct AppliedDeviation {
     /// Time it started (the first step at or after the declared time).
     pub time_s: f64,
-    /// The agent.
-    pub agent: AgentId,
+    /// The agent (none: every watched agent's history).
+    pub agent: Option<AgentId>,
     /// Its kind, as named in scenario files.
     pub kind: &'static str,
     /// Whether the world executed it (`false`: left to the monitor).

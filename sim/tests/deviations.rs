@@ -190,7 +190,7 @@ fn injecting_for_a_missing_agent_or_a_missing_lane_fails() {
     let mut world = NativeBackend::from_scenario(&s).unwrap();
     let ghost = Deviation {
         time_s: 0.0,
-        agent: 99,
+        agent: Some(99),
         duration_s: 1.0,
         kind: DeviationKind::Braking { decel_mps2: 1.0 },
     };
@@ -200,7 +200,7 @@ fn injecting_for_a_missing_agent_or_a_missing_lane_fails() {
     ));
     let right = Deviation {
         time_s: 0.0,
-        agent: 0,
+        agent: Some(0),
         duration_s: 1.0,
         kind: DeviationKind::LateLaneChange {
             direction: scenarios::Side::Right,

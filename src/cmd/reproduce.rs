@@ -36,9 +36,15 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "N", default_value_t = 1000.0)]
     mtfa: f64,
     /// The in-distribution scenario (no onset): its errors are the pre-change pool and
-    /// the learned predictors train on it. A name or a TOML file.
+    /// Table 6's, and the learned predictors train on it unless --train-scenario
+    /// names another. A name or a TOML file; a recording set is used whole.
     #[arg(long, value_name = "SCENARIO", default_value = "straight-id")]
     id_scenario: String,
+    /// The in-distribution scenario the learned predictors train on (default: the
+    /// ID scenario), e.g. the training part of a recording set whose validation
+    /// part is --id-scenario.
+    #[arg(long, value_name = "SCENARIO")]
+    train_scenario: Option<String>,
     /// The scenario whose post-onset errors are the post-change pool and whose
     /// closed-loop runs measure the real delays (open loop for a replay). A name or
     /// a TOML file.
@@ -90,6 +96,7 @@ impl ReproduceArgs {
             predictors,
             onnx,
             id: self.id_scenario.clone(),
+            train: self.train_scenario.clone(),
             ood: self.ood.clone(),
             quick: q,
             delays: DelaySettings {

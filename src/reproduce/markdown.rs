@@ -21,6 +21,7 @@ pub fn render(r: &Report) -> String {
         );
     }
     claims(&mut s, r);
+    super::paper::beside_apolloscape(&mut s, r);
     for stack in &r.stacks {
         stack_section(&mut s, r, stack);
     }
@@ -36,13 +37,15 @@ fn header(s: &mut String, r: &Report) {
     );
     let _ = writeln!(
         s,
-        "{} run. Backends: {}. Predictors: {}. Pre-change errors: `{}`; post-change errors: `{}` after its onset ({} seeds each). Model-based delays: {} trials per estimate (Fig. 6 and recorded streams: {}), Fig. 9 at MTFA {} samples, Fig. 10 at MTFA {}. Closed loop: {} seeds of `{}`, thresholds calibrated on blocks of the recorded ID streams to MTFA {} frames.\n",
+        "{} run. Backends: {}. Predictors: {} (learned ones trained on `{}`). Pre-change errors: `{}`; post-change errors: `{}` after its onset ({} and {} run(s)). Model-based delays: {} trials per estimate (Fig. 6 and recorded streams: {}), Fig. 9 at MTFA {} samples, Fig. 10 at MTFA {}. Closed loop (open loop for recorded traffic): {} run(s) of `{}`, thresholds calibrated on blocks of the recorded ID streams to MTFA {} frames.\n",
         if r.quick { "Quick" } else { "Full" },
         names(&r.backends),
         names(&r.predictors),
+        r.train_scenario,
         r.scenarios.0,
         r.scenarios.1,
-        r.pool_runs,
+        r.pool_runs.0,
+        r.pool_runs.1,
         r.trials,
         r.aux_trials,
         r.mtfa,

@@ -16,6 +16,7 @@ mod delays;
 mod figures;
 mod markdown;
 mod models;
+mod paper;
 mod report;
 mod results;
 
@@ -54,8 +55,10 @@ pub struct Settings {
     pub predictors: Vec<PredictorKind>,
     /// The model file of the `onnx` predictor, when it is one of them.
     pub onnx: Option<PathBuf>,
-    /// The scenario of the pre-change pool and of the learned predictors' training.
+    /// The scenario of the pre-change pool and of Table 6.
     pub id: String,
+    /// The scenario the learned predictors train on (`None`: the ID scenario).
+    pub train: Option<String>,
     /// The scenario of the post-change pool and of the closed-loop runs.
     pub ood: String,
     /// Whether this is the quick variant.
@@ -73,12 +76,19 @@ pub struct Settings {
 pub fn run(settings: &Settings) -> anyhow::Result<Report> {
     let id = stack::sources::resolve(&settings.id)?;
     let ood = stack::sources::resolve(&settings.ood)?;
-    if id.is_ood() {
-        bail!(
-            "`{}` has an OOD onset: the in-distribution reference must have none",
-            id.name()
-        );
+    let train = match &settings.train {
+        Some(t) => stack::sources::resolve(t)?,
+        None => id.clone(),
+    };
+    for (s, flag) in [(&id, "--id-scenario"), (&train, "--train-scenario")] {
+        if s.is_ood() {
+            bail!(
+                "{flag} `{}` has an OOD onset: in-distribution data must have none",
+                s.name()
+            );
+        }
     }
+    stack::prepare::same_sampling(&train, &id)?;
     if settings.backends.contains(&BackendKind::Replay) && ood.replay().is_none() {
         bail!(
             "the replay backend plays recorded traffic: give --ood a scenario with a [replay] \
@@ -108,23 +118,22 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
     let mut failures = Vec::new();
     for &backend in &settings.backends {
         stage(&bar, format!("{backend}: recording open-loop traffic"));
-        let recordings = match reproduction::record(
-            &AllBackends,
-            backend,
-            &id,
-            &ood,
-            &settings.stack,
-            learned,
-        ) {
-            Ok(r) => r,
-            Err(e) => {
-                let failure = format!("{backend}: recording traffic: {e:#}");
-                say(&bar, &format!("failed: {failure}"));
-                failures.push(failure);
-                bar.inc((settings.predictors.len() * (2 + Metric::ALL.len())) as u64 + 1);
-                continue;
-            }
+        let sources = reproduction::Sources {
+            train: &train,
+            id: &id,
+            ood: &ood,
         };
+        let recordings =
+            match reproduction::record(&AllBackends, backend, sources, &settings.stack, learned) {
+                Ok(r) => r,
+                Err(e) => {
+                    let failure = format!("{backend}: recording traffic: {e:#}");
+                    say(&bar, &format!("failed: {failure}"));
+                    failures.push(failure);
+                    bar.inc((settings.predictors.len() * (2 + Metric::ALL.len())) as u64 + 1);
+                    continue;
+                }
+            };
         bar.inc(1);
         for &predictor in &settings.predictors {
             stage(
@@ -164,12 +173,16 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
         backends: settings.backends.clone(),
         predictors: settings.predictors.clone(),
         scenarios: (id.name().to_owned(), ood.name().to_owned()),
+        train_scenario: train.name().to_owned(),
         mtfa: settings.delays.mtfa,
         curve_targets: settings.delays.curve_targets.clone(),
         trials: settings.delays.trials,
         aux_trials: settings.delays.aux_trials,
-        pool_runs: settings.stack.pool_runs,
-        loop_runs: settings.stack.loop_runs,
+        pool_runs: (
+            count(stack::sources::run_seeds(&id, 1, settings.stack.pool_runs)),
+            count(stack::sources::run_seeds(&ood, 1, settings.stack.pool_runs)),
+        ),
+        loop_runs: count(stack::sources::run_seeds(&ood, 1, settings.stack.loop_runs)),
         stacks,
         failures,
         claims,
@@ -181,6 +194,11 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
         markdown::render(&report).as_bytes(),
     )?;
     Ok(report)
+}
+
+/// How many seeds `seeds` holds.
+fn count(seeds: std::ops::Range<u64>) -> u64 {
+    seeds.end - seeds.start
 }
 
 fn progress(steps: u64) -> ProgressBar {

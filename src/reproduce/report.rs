@@ -20,6 +20,8 @@ pub struct Report {
     pub predictors: Vec<PredictorKind>,
     /// ID and OOD scenarios.
     pub scenarios: (String, String),
+    /// The scenario the learned predictors trained on.
+    pub train_scenario: String,
     /// Fig. 9's MTFA (samples).
     pub mtfa: f64,
     /// Fig. 10's MTFAs.
@@ -28,9 +30,10 @@ pub struct Report {
     pub trials: usize,
     /// Monte Carlo trials of Fig. 6 and of the delays on recorded streams.
     pub aux_trials: usize,
-    /// Seeds per error pool.
-    pub pool_runs: u64,
-    /// Closed-loop seeds.
+    /// Runs of each error pool: pre-change, post-change (a recording set's every
+    /// recording).
+    pub pool_runs: (u64, u64),
+    /// Closed-loop (for a replay, open-loop) runs.
     pub loop_runs: u64,
     /// Per backend × predictor that completed.
     pub stacks: Vec<StackReport>,

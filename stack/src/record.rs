@@ -58,8 +58,8 @@ pub enum Event {
     OodOnset,
     /// A deviation started.
     Deviation {
-        /// The agent.
-        agent: AgentId,
+        /// The agent (none: every watched agent's history is perturbed).
+        agent: Option<AgentId>,
         /// Its kind.
         kind: &'static str,
     },

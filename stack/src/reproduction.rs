@@ -78,19 +78,31 @@ pub struct Recordings {
     pub ood_pool: Vec<(Scenario, Vec<Frame>)>,
 }
 
-/// Records the open-loop runs of `backend` the reproduction needs.
+/// The scenarios of a reproduction.
+#[derive(Clone, Copy)]
+pub struct Sources<'a> {
+    /// What the learned predictors train on (in-distribution, no onset).
+    pub train: &'a Scenario,
+    /// The pre-change pool, Table 6 and the perturbation limits.
+    pub id: &'a Scenario,
+    /// The post-change pool and the closed-loop (or open-loop) runs.
+    pub ood: &'a Scenario,
+}
+
+/// Records the open-loop runs of `backend` the reproduction needs; a recording
+/// set is used whole, every recording once ([`sources::run_seeds`]).
 pub fn record(
     backends: &dyn BackendFactory,
     backend: BackendKind,
-    id: &Scenario,
-    ood: &Scenario,
+    scenarios: Sources<'_>,
     settings: &StackSettings,
     learned: bool,
 ) -> anyhow::Result<Recordings> {
+    let Sources { train, id, ood } = scenarios;
     let runs =
         |scenario: &Scenario, first: u64, n: u64| -> anyhow::Result<Vec<(Scenario, Vec<Frame>)>> {
             let mut world = backends.make(sources::reference_backend(scenario, Some(backend)))?;
-            (first..first + sources::distinct_runs(scenario, n))
+            sources::run_seeds(scenario, first, n)
                 .map(|seed| {
                     let seeded = scenario.clone().with_seed(seed);
                     let frames = record_frames(world.as_mut(), &seeded).with_context(|| {
@@ -107,8 +119,8 @@ pub fn record(
             .collect::<Vec<_>>()
     };
     let train = if learned {
-        let recorded = frames_of(runs(id, TRAIN_SEED, settings.train_runs)?);
-        Some(prepare::dataset_from_frames(id, &recorded)?)
+        let recorded = frames_of(runs(train, TRAIN_SEED, settings.train_runs)?);
+        Some(prepare::dataset_from_frames(train, &recorded)?)
     } else {
         None
     };
@@ -340,7 +352,7 @@ pub fn closed_loops(
         )
         .map(|(result, _)| result)
     };
-    let ood_runs = (1..=sources::distinct_runs(ood, settings.loop_runs))
+    let ood_runs = sources::run_seeds(ood, 1, settings.loop_runs)
         .map(|seed| run(ood.clone().with_seed(seed)))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let id_run = run(id.clone().with_seed(1))?;

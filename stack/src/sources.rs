@@ -76,6 +76,16 @@ pub fn distinct_runs(scenario: &Scenario, asked: u64) -> u64 {
     }
 }
 
+/// The seeds of `asked` runs of `scenario` from `first`: a recording set's every
+/// recording once (seeds 1 to its size, whatever is asked: a dataset is used
+/// whole), a one-file replay's one run, a simulated scenario's `asked` seeds.
+pub fn run_seeds(scenario: &Scenario, first: u64, asked: u64) -> std::ops::Range<u64> {
+    match scenario.recording_set() {
+        Some(set) => 1..1 + set.recordings.len() as u64,
+        None => first..first + distinct_runs(scenario, asked),
+    }
+}
+
 /// Scores before this time do not reach the detectors: simulated traffic placed at
 /// time 0 needs [`SETTLE_S`] to settle; recorded traffic is already in its rhythm.
 pub fn settle_s(scenario: &Scenario) -> f64 {

@@ -416,7 +416,7 @@ fn recorded_traffic_cannot_be_commanded_or_changed_and_simulators_refuse_it() {
     assert!(err.to_string().contains("cannot be commanded"), "{err}");
     let braking = scenarios::Deviation {
         time_s: 1.0,
-        agent: 1,
+        agent: Some(1),
         duration_s: 1.0,
         kind: scenarios::DeviationKind::Braking { decel_mps2: 1.0 },
     };
@@ -654,4 +654,60 @@ fn a_recording_set_reads_each_files_span_and_longest_vehicle_and_replays_it() {
     // Without the reader, the scenarios crate alone refuses the set.
     let err = scenarios::resolve(toml.to_str().unwrap()).expect_err("no reader");
     assert!(err.to_string().contains("through oodwatch"), "{err}");
+}
+
+#[test]
+fn a_history_perturbation_without_an_agent_perturbs_every_watched_agent() {
+    let dir = folder("perturb-all");
+    let rows: Vec<String> = (0..=100)
+        .flat_map(|f| {
+            [
+                ngsim_row(6, f, 6.0, 4.0 * f as f64, 40.0, 1),
+                ngsim_row(8, f, 18.0, 50.0 + 3.0 * f as f64, 30.0, 2),
+            ]
+        })
+        .collect();
+    let file = write(
+        &dir,
+        "p.csv",
+        &format!("{NGSIM_HEADER}\n{}\n", rows.join("\n")),
+    );
+    let s = replay_scenario(
+        &file,
+        "ngsim",
+        (0.0, 10.0),
+        "frame_step_s = 0.5\nhistory_frames = 4\nfuture_frames = 4",
+        "\n[monitor]\nall = true\n\n[[deviations]]\ntime_s = 5.0\nkind = \"history-perturbation\"\nduration_s = 3.0\nmagnitude_m = 0.5\n",
+    );
+    assert_eq!(s.deviations()[0].agent, None);
+    let cv = ConstantVelocity::new(4, 4).unwrap();
+    let config = MonitorConfig {
+        perturbations: stack::experiment::perturbation_plans(&s, &experiment_config(), Metric::Ade),
+        ..MonitorConfig::scoring(Watch::from(s.monitor()), 0.0)
+    };
+    let mut monitor = Monitor::new(&cv, config);
+    let mut perturbed = std::collections::BTreeSet::new();
+    let mut outside = Vec::new();
+    sim::run(
+        &mut ReplayBackend::new(),
+        &s,
+        |_, f: &Frame, _: &ReplayBackend| {
+            let step = monitor.observe(f)?;
+            for p in step
+                .predictions
+                .iter()
+                .filter(|p| p.perturbed_frame.is_some())
+            {
+                if (5.0..=8.0).contains(&step.time_s) {
+                    perturbed.insert(p.agent);
+                } else {
+                    outside.push((step.time_s, p.agent));
+                }
+            }
+            Ok::<(), predict::PredictError>(())
+        },
+    )
+    .unwrap();
+    assert_eq!(perturbed.into_iter().collect::<Vec<_>>(), [6, 8]);
+    assert!(outside.is_empty(), "{outside:?}");
 }

@@ -443,16 +443,17 @@ impl TrafficBackend for HighwayEnvBackend {
             return Err(BackendError::NotReset);
         };
         let mut active = Active::start(deviation, s.lane_width_m)?;
+        let agent = active.agent;
         let state = self
             .frame
-            .agent(deviation.agent)
-            .ok_or(BackendError::UnknownAgent(deviation.agent))?;
+            .agent(agent)
+            .ok_or(BackendError::UnknownAgent(agent))?;
         active.base_heading_rad = state.heading_rad;
         let lane = s
             .lane_index
-            .get(&deviation.agent)
+            .get(&agent)
             .cloned()
-            .ok_or(BackendError::UnknownAgent(deviation.agent))?;
+            .ok_or(BackendError::UnknownAgent(agent))?;
         if let DeviationKind::LateLaneChange { direction } = deviation.kind {
             let target = match direction {
                 Side::Left => lane.2 + 1,
@@ -461,7 +462,7 @@ impl TrafficBackend for HighwayEnvBackend {
             let straight = lane.0 == "start" || lane.0.starts_with("e:");
             if !straight || !(0..i64::from(s.lanes)).contains(&target) {
                 return Err(BackendError::NotApplicable {
-                    agent: deviation.agent,
+                    agent,
                     kind: deviation.kind.name(),
                     reason: format!(
                         "no lane {target} beside lane {}>{}:{}",
@@ -474,14 +475,14 @@ impl TrafficBackend for HighwayEnvBackend {
             let offset_m = Python::attach(|py| {
                 s.world
                     .bind(py)
-                    .call_method1("offset", (deviation.agent,))
+                    .call_method1("offset", (agent,))
                     .and_then(|o| o.extract::<f64>())
                     .py_context(py, "the lateral offset")
             })
             .map_err(external)?;
-            s.sideways.insert(deviation.agent, (lane, offset_m));
+            s.sideways.insert(agent, (lane, offset_m));
         }
-        self.active.retain(|a| a.agent != deviation.agent);
+        self.active.retain(|a| a.agent != agent);
         self.active.push(active);
         Ok(())
     }

@@ -401,14 +401,12 @@ impl TrafficBackend for SumoBackend {
             return Err(BackendError::NotReset);
         };
         let active = Active::start(deviation, s.lane_width_m)?;
-        let r = s
-            .raw
-            .get(&deviation.agent)
-            .ok_or(BackendError::UnknownAgent(deviation.agent))?;
+        let agent = active.agent;
+        let r = s.raw.get(&agent).ok_or(BackendError::UnknownAgent(agent))?;
         let kind = deviation.kind.name();
         if let scenarios::DeviationKind::LateLaneChange { direction } = deviation.kind {
             let not_applicable = |reason: String| BackendError::NotApplicable {
-                agent: deviation.agent,
+                agent,
                 kind,
                 reason,
             };
@@ -432,13 +430,13 @@ impl TrafficBackend for SumoBackend {
                 .call(
                     "vehicle",
                     "setSpeedMode",
-                    (deviation.agent.to_string(), SPEED_MODE_BRAKING),
+                    (agent.to_string(), SPEED_MODE_BRAKING),
                 )
                 .map_err(external)?;
         }
         let mut active = active;
         active.base_heading_rad = sumo_heading(r.angle_deg);
-        self.active.retain(|a| a.agent != deviation.agent);
+        self.active.retain(|a| a.agent != agent);
         self.active.push(active);
         Ok(())
     }

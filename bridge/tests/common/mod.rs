@@ -230,12 +230,15 @@ pub fn deviation_schedule(backend: &mut dyn TrafficBackend, t: f64, lanes: u32) 
     if at(DRIFT_AT_S) {
         let d = Deviation {
             time_s: t,
-            agent: 1,
+            agent: Some(1),
             duration_s: 3.0,
             kind: DeviationKind::LateralDrift { offset_m: 0.7 },
         };
         backend.inject(&d).unwrap();
-        let ghost = Deviation { agent: 99_999, ..d };
+        let ghost = Deviation {
+            agent: Some(99_999),
+            ..d
+        };
         assert!(matches!(
             backend.inject(&ghost),
             Err(sim::BackendError::UnknownAgent(99_999))
@@ -253,7 +256,7 @@ pub fn deviation_schedule(backend: &mut dyn TrafficBackend, t: f64, lanes: u32) 
         backend
             .inject(&Deviation {
                 time_s: t,
-                agent: 1,
+                agent: Some(1),
                 duration_s: 2.0,
                 kind: DeviationKind::Braking { decel_mps2: 3.0 },
             })
@@ -271,7 +274,7 @@ pub fn deviation_schedule(backend: &mut dyn TrafficBackend, t: f64, lanes: u32) 
         backend
             .inject(&Deviation {
                 time_s: t,
-                agent: 1,
+                agent: Some(1),
                 duration_s: 2.0,
                 kind: DeviationKind::LateLaneChange { direction },
             })

@@ -144,9 +144,12 @@ impl World {
 
     pub(super) fn inject(&mut self, d: &Deviation) -> Result<(), BackendError> {
         let t = self.time_s();
+        let Some(agent) = d.agent else {
+            return Err(BackendError::NotBehavioural(d.kind.name()));
+        };
         let i = self
-            .index_of(d.agent)
-            .ok_or(BackendError::UnknownAgent(d.agent))?;
+            .index_of(agent)
+            .ok_or(BackendError::UnknownAgent(agent))?;
         match d.kind {
             DeviationKind::LateralDrift { offset_m } => {
                 let v = &mut self.vehicles[i];
@@ -165,7 +168,7 @@ impl World {
                 let target =
                     self.neighbour(i, direction)
                         .ok_or_else(|| BackendError::NotApplicable {
-                            agent: d.agent,
+                            agent,
                             kind: d.kind.name(),
                             reason: format!(
                                 "no lane to the {} of `{}`",

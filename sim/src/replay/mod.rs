@@ -226,7 +226,7 @@ fn named_agents(scenario: &Scenario) -> Vec<(&'static str, AgentId)> {
         scenario
             .deviations()
             .iter()
-            .map(|d| ("deviations", d.agent)),
+            .filter_map(|d| d.agent.map(|a| ("deviations", a))),
     );
     named
 }
@@ -413,9 +413,8 @@ impl TrafficBackend for ReplayBackend {
             _ => Err(BackendError::Unsupported {
                 backend: "replay",
                 reason: format!(
-                    "`{}` of agent {} cannot be injected into recorded traffic",
+                    "`{}` cannot be injected into recorded traffic",
                     deviation.kind.name(),
-                    deviation.agent
                 ),
             }),
         }

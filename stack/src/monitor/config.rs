@@ -38,8 +38,8 @@ impl From<&scenarios::Monitor> for Watch {
 /// An adversarial history perturbation the monitor executes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PerturbationPlan {
-    /// The agent whose observed history is perturbed.
-    pub agent: AgentId,
+    /// The agent whose observed history is perturbed (none: every watched agent).
+    pub agent: Option<AgentId>,
     /// First frame time at which it applies.
     pub start_s: f64,
     /// Last frame time at which it applies.

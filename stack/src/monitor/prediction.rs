@@ -94,9 +94,9 @@ fn active_plan(
     agent: AgentId,
     time_s: f64,
 ) -> Option<&PerturbationPlan> {
-    plans
-        .iter()
-        .find(|p| p.agent == agent && reached(time_s, p.start_s) && !past(time_s, p.end_s))
+    plans.iter().find(|p| {
+        p.agent.is_none_or(|a| a == agent) && reached(time_s, p.start_s) && !past(time_s, p.end_s)
+    })
 }
 
 /// Moves one frame of `history` adversarially as `plan` says, with the clean

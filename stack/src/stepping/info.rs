@@ -18,7 +18,11 @@ pub(super) fn run_info<B: TrafficBackend + ?Sized>(
     takeover_s: f64,
     backend: &B,
 ) -> RunInfo {
-    let mut targets: Vec<AgentId> = scenario.deviations().iter().map(|d| d.agent).collect();
+    let mut targets: Vec<AgentId> = scenario
+        .deviations()
+        .iter()
+        .filter_map(|d| d.agent)
+        .collect();
     match scenario.monitor() {
         scenarios::Monitor::Target { agent } => targets.push(*agent),
         scenarios::Monitor::Agents { agents } => targets.extend(agents),
