@@ -72,7 +72,11 @@ fn quick_reproduction_writes_every_table_figure_and_claim() {
                     assert!(p["mtfa"]["mean"].as_f64().unwrap() >= p["target"].as_f64().unwrap());
                 }
             }
-            assert_eq!(m["robust"].as_array().unwrap().len(), 8, "4 κ × 2 laws");
+            assert_eq!(
+                m["robust"].as_array().unwrap().len(),
+                12,
+                "6 κ (the paper's in metres and in sd) × 2 laws"
+            );
             assert_eq!(m["recorded"].as_array().unwrap().len(), 6);
             let l = &m["closed_loop"];
             assert_eq!(l["runs"], 2);
@@ -182,6 +186,8 @@ fn quick_reproduction_runs_on_recorded_traffic_open_loop() {
         "replay",
         "--predictors",
         "cv",
+        "--components",
+        "bic",
         "--id-scenario",
         id.to_str().unwrap(),
         "--ood",
@@ -196,6 +202,7 @@ fn quick_reproduction_runs_on_recorded_traffic_open_loop() {
     );
     let report: Value =
         serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["components"], "bic");
     let stack = &report["stacks"][0];
     assert_eq!(stack["backend"], "replay");
     for m in stack["metrics"].as_array().unwrap() {
@@ -301,6 +308,21 @@ fn quick_reproduction_on_the_apolloscape_parts_sits_beside_the_papers_numbers() 
         "each part whole"
     );
     assert_eq!(report["loop_runs"], 11);
+    assert_eq!(report["components"], "2", "the paper's by default");
+    let robust = report["stacks"][0]["metrics"][0]["robust"]
+        .as_array()
+        .unwrap();
+    let kappas: Vec<&str> = robust
+        .iter()
+        .map(|r| r["kappa_label"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        kappas,
+        [
+            "1", "1", "5", "5", "10", "10", "1 sd", "1 sd", "5 sd", "5 sd", "10 sd", "10 sd"
+        ]
+    );
+    assert!(robust.iter().any(|r| r["truth"] == "f shifted by 2.5 sd"));
     for st in report["stacks"].as_array().unwrap() {
         let rows = st["table6"]["rows"].as_array().unwrap();
         let (clean, attacked) = (rows[0][1].as_f64().unwrap(), rows[0][2].as_f64().unwrap());

@@ -11,7 +11,7 @@ use predict::PredictorKind;
 use super::predictor_arg::PredictorArg;
 use sim::BackendKind;
 
-use crate::reproduce::{self, DelaySettings, Settings, StackSettings};
+use crate::reproduce::{self, Components, DelaySettings, Settings, StackSettings};
 
 /// Arguments of `reproduce`.
 #[derive(Debug, Args)]
@@ -50,6 +50,10 @@ pub struct ReproduceArgs {
     /// a TOML file.
     #[arg(long, value_name = "SCENARIO", default_value = "straight-perturbed")]
     ood: String,
+    /// Mixtures of the model-based part (Fig. 5 to 10): `2` components, the
+    /// paper's, or `bic`, BIC's choice of K ≤ 3 as `run` and `batch` calibrate.
+    #[arg(long, value_name = "K", value_enum, default_value = "2")]
+    components: Components,
     /// Closed-loop seeds of the OOD scenario (default 5; with --quick, 2).
     #[arg(long, value_name = "N")]
     loop_runs: Option<u64>,
@@ -97,6 +101,7 @@ impl ReproduceArgs {
             onnx,
             id: self.id_scenario.clone(),
             train: self.train_scenario.clone(),
+            components: self.components,
             ood: self.ood.clone(),
             quick: q,
             delays: DelaySettings {

@@ -576,21 +576,27 @@ fn robust(stacks: &[StackReport]) -> Vec<Claim> {
             .find(|r| r.kappa_label == label && r.truth == truth)
             .map(|r| (r.wadd.mean, r.censored_share))
     };
-    let paper = per_metric(stacks, |m| {
-        let shifted = "f shifted by 2.5";
-        let k1 = row(m, "1", shifted)?;
-        let k5 = row(m, "5", shifted)?;
-        let k10 = row(m, "10", shifted)?;
-        let detects = k1.1 < 0.05;
-        let fails = |k: (f64, f64)| k.1 > 0.5 || k.0 > 10.0 * k1.0;
-        Some((
-            detects && fails(k5) && fails(k10),
-            format!(
-                "WADD (censored share): κ=1 {:.1} ({:.2}), κ=5 {:.1} ({:.2}), κ=10 {:.1} ({:.2})",
-                k1.0, k1.1, k5.0, k5.1, k10.0, k10.1
-            ),
-        ))
-    });
+    // κ = 1 detects (almost no censored run), κ = 5 and 10 fail (most runs
+    // censored, or ten times slower), with κ and the shift in `unit`.
+    let below_shift = |unit: &'static str, shifted: &'static str| {
+        per_metric(stacks, move |m| {
+            let k1 = row(m, &format!("1{unit}"), shifted)?;
+            let k5 = row(m, &format!("5{unit}"), shifted)?;
+            let k10 = row(m, &format!("10{unit}"), shifted)?;
+            let detects = k1.1 < 0.05;
+            let fails = |k: (f64, f64)| k.1 > 0.5 || k.0 > 10.0 * k1.0;
+            Some((
+                detects && fails(k5) && fails(k10),
+                format!(
+                    "WADD (censored share): κ=1{unit} {:.1} ({:.2}), κ=5{unit} {:.1} ({:.2}), \
+                     κ=10{unit} {:.1} ({:.2})",
+                    k1.0, k1.1, k5.0, k5.1, k10.0, k10.1
+                ),
+            ))
+        })
+    };
+    let paper = below_shift("", "f shifted by 2.5");
+    let in_sd = below_shift(" sd", "f shifted by 2.5 sd");
     let data = per_metric(stacks, |m| {
         let r = m
             .robust
@@ -614,6 +620,15 @@ fn robust(stacks: &[StackReport]) -> Vec<Claim> {
                 guaranteed: false,
             },
             paper,
+        ),
+        claim(
+            Spec {
+                id: "robust-kappa-below-shift-in-sd",
+                source: "Fig. 6, in pre-change standard deviations",
+                statement: "With κ and the true shift in units of the pre-change standard deviation (shift 2.5 sd), κ = 1 sd detects the change; κ = 5 sd and κ = 10 sd fail.",
+                guaranteed: false,
+            },
+            in_sd,
         ),
         claim(
             Spec {

@@ -174,17 +174,21 @@ fn log_fit(points: &[CurvePoint]) -> Option<f64> {
 /// shifted by this much.
 pub const PAPER_SHIFT: f64 = 2.5;
 
-/// The minimum shifts of Fig. 6 (in the errors' units, metres).
+/// The minimum shifts of Fig. 6 (in the errors' units, metres; and, restated in
+/// the errors' own scale, in pre-change standard deviations).
 pub const PAPER_KAPPAS: [f64; 3] = [1.0, 5.0, 10.0];
 
 /// One robust CUSUM of Fig. 6 at Fig. 9's MTFA.
 #[derive(Debug, Clone, Serialize)]
 pub struct RobustRow {
-    /// How κ was chosen: `1`, `5`, `10` (the paper's), or `1 sd` (from the data).
+    /// How κ was chosen: `1`, `5`, `10` (the paper's, in metres), or `1 sd`,
+    /// `5 sd`, `10 sd` (the same in pre-change standard deviations; `1 sd` is also
+    /// κ chosen from the data).
     pub kappa_label: String,
     /// κ (m).
     pub kappa_m: f64,
-    /// The true post-change law: `f shifted by 2.5` or `fitted g`.
+    /// The true post-change law: `f shifted by 2.5` (metres), `f shifted by 2.5
+    /// sd` (pre-change standard deviations) or `fitted g`.
     pub truth: &'static str,
     /// Calibrated threshold.
     pub threshold: f64,
@@ -196,8 +200,9 @@ pub struct RobustRow {
     pub censored_share: f64,
 }
 
-/// Robust CUSUMs with the paper's κ and κ = one pre-change sd, against the paper's
-/// shifted post-change law and against the fitted `g`; plus one sample stream
+/// Robust CUSUMs with the paper's κ against the paper's shifted post-change law,
+/// the same restated in pre-change standard deviations (κ and the shift in sd),
+/// each also against the fitted `g`; plus one sample stream
 /// (for the figure): `(stream, [(label, W_t / b)])` with the change at `change_at`.
 pub struct RobustStudy {
     /// The rows.
@@ -219,18 +224,30 @@ pub fn robust_study(f: &Gmm, g: &Gmm, settings: &DelaySettings) -> anyhow::Resul
         settings.delay_mc(settings.aux_trials),
     );
     let sd = f.variance().sqrt();
-    let mut kappas: Vec<(String, f64)> =
-        PAPER_KAPPAS.iter().map(|k| (format!("{k}"), *k)).collect();
-    kappas.push(("1 sd".into(), sd));
+    let shifted_sd = f.shifted(PAPER_SHIFT * sd)?;
+    // The paper's κ in metres against its shift in metres, and the same in units
+    // of the pre-change sd (a shift of 2.5 m is many sd of metre-scale errors).
+    let kappas: Vec<(String, f64, &'static str, &Gmm)> = PAPER_KAPPAS
+        .iter()
+        .map(|k| (format!("{k}"), *k, "f shifted by 2.5", &shifted))
+        .chain(PAPER_KAPPAS.iter().map(|k| {
+            (
+                format!("{k} sd"),
+                k * sd,
+                "f shifted by 2.5 sd",
+                &shifted_sd,
+            )
+        }))
+        .collect();
     let change_at = 60;
     let stream = sample_stream(f, &shifted, change_at, 60, settings.seed);
     let (mut rows, mut traces) = (Vec::new(), Vec::new());
-    for (label, kappa) in kappas {
+    for (label, kappa, shift_label, shifted_law) in kappas {
         let det = Cusum::robust(f, Kappa::Absolute(kappa), 0.0)?;
         let cal = calibrate_many(&det, &pre, &[settings.mtfa], &mtfa_mc)?;
         let threshold = cal[0].threshold;
         for (truth, post) in [
-            ("f shifted by 2.5", Law::Mixture(shifted.clone())),
+            (shift_label, Law::Mixture(shifted_law.clone())),
             ("fitted g", Law::Mixture(g.clone())),
         ] {
             let wadd = delays(&det, &pre, &post, &[threshold], &delay_mc)?[0];

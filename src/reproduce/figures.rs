@@ -41,8 +41,10 @@ pub fn per_metric(
         &stem("fig5"),
         &HistogramFigure {
             title: format!(
-                "Fig. 5 ({label}): {} errors with fitted two-component mixtures",
-                m.metric
+                "Fig. 5 ({label}): {} errors with fitted mixtures ({} and {} components)",
+                m.metric,
+                m.f.len(),
+                m.g.len()
             ),
             metric: m.metric.to_owned(),
             pre: (extras.pre.clone(), extras.f.clone()),

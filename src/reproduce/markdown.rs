@@ -37,7 +37,7 @@ fn header(s: &mut String, r: &Report) {
     );
     let _ = writeln!(
         s,
-        "{} run. Backends: {}. Predictors: {} (learned ones trained on `{}`). Pre-change errors: `{}`; post-change errors: `{}` after its onset ({} and {} run(s)). Model-based delays: {} trials per estimate (Fig. 6 and recorded streams: {}), Fig. 9 at MTFA {} samples, Fig. 10 at MTFA {}. Closed loop (open loop for recorded traffic): {} run(s) of `{}`, thresholds calibrated on blocks of the recorded ID streams to MTFA {} frames.\n",
+        "{} run. Backends: {}. Predictors: {} (learned ones trained on `{}`). Pre-change errors: `{}`; post-change errors: `{}` after its onset ({} and {} run(s)). Model-based part on {}: {} trials per estimate (Fig. 6 and recorded streams: {}), Fig. 9 at MTFA {} samples, Fig. 10 at MTFA {}. Closed loop (open loop for recorded traffic): {} run(s) of `{}`, thresholds calibrated on blocks of the recorded ID streams to MTFA {} frames.\n",
         if r.quick { "Quick" } else { "Full" },
         names(&r.backends),
         names(&r.predictors),
@@ -46,6 +46,7 @@ fn header(s: &mut String, r: &Report) {
         r.scenarios.1,
         r.pool_runs.0,
         r.pool_runs.1,
+        r.components.describe(),
         r.trials,
         r.aux_trials,
         r.mtfa,

@@ -36,7 +36,7 @@ use stack::prepare::{BLOCK_HORIZONS, CalibrationPools};
 use stack::reproduction::{self, LoopRuns, Recordings};
 
 pub use delays::DelaySettings;
-pub use models::KlTerms;
+pub use models::{Components, KlTerms};
 pub use report::Report;
 pub use stack::reproduction::StackSettings;
 
@@ -59,6 +59,8 @@ pub struct Settings {
     pub id: String,
     /// The scenario the learned predictors train on (`None`: the ID scenario).
     pub train: Option<String>,
+    /// The mixtures of the model-based part.
+    pub components: Components,
     /// The scenario of the post-change pool and of the closed-loop runs.
     pub ood: String,
     /// Whether this is the quick variant.
@@ -174,6 +176,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
         predictors: settings.predictors.clone(),
         scenarios: (id.name().to_owned(), ood.name().to_owned()),
         train_scenario: train.name().to_owned(),
+        components: settings.components,
         mtfa: settings.delays.mtfa,
         curve_targets: settings.delays.curve_targets.clone(),
         trials: settings.delays.trials,
@@ -341,8 +344,8 @@ fn one_metric(
             post.len()
         );
     }
-    let f = models::fit_two(&pre)?;
-    let g = models::fit_two(&post)?;
+    let f = models::fit(&pre, settings.components)?;
+    let g = models::fit(&post, settings.components)?;
     let kl = models::KlTerms::of(&f, &g, &g);
     let llr = models::llr_rows(&f, &g, &kl)?;
     let curves = delays::curves(&f, &g, &settings.delays)?;

@@ -2,7 +2,9 @@
 //! Definition 1 signs (Tables 2–3), E[log L] and its variance (Tables 8–9).
 
 use crate::output::QuadratureJson as Value;
-use detector::{Cusum, DetectorKind, FitOptions, Gmm, correctness, fit_gmm, kl_divergence};
+use detector::{
+    Cusum, DetectorKind, FitOptions, Gmm, correctness, fit_gmm, kl_divergence, select_k,
+};
 use serde::Serialize;
 
 /// One mixture component as reported.
@@ -26,6 +28,43 @@ pub fn components(g: &Gmm) -> Vec<ComponentJson> {
             sd_m: c.gaussian.sd(),
         })
         .collect()
+}
+
+/// How many mixture components the model-based part fits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+pub enum Components {
+    /// Two, the paper's (one when the pool cannot support two).
+    #[value(name = "2")]
+    #[serde(rename = "2")]
+    Two,
+    /// BIC's choice of K ≤ [`BIC_MAX_K`], as `run` and `batch` calibrate.
+    #[value(name = "bic")]
+    #[serde(rename = "bic")]
+    Bic,
+}
+
+/// The largest K BIC chooses from (as the calibration of `run` and `batch`).
+pub const BIC_MAX_K: usize = 3;
+
+impl Components {
+    /// The words for it in the report.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Components::Two => "two-component mixtures (the paper's)",
+            Components::Bic => "mixtures of BIC's choice of K ≤ 3",
+        }
+    }
+}
+
+/// The fit of `values` with `components`.
+pub fn fit(values: &[f64], components: Components) -> anyhow::Result<Gmm> {
+    match components {
+        Components::Two => fit_two(values),
+        Components::Bic => Ok(select_k(values, BIC_MAX_K, &FitOptions::default())
+            .map_err(|e| anyhow::anyhow!("fitting {} errors: {e}", values.len()))?
+            .best
+            .gmm),
+    }
 }
 
 /// The paper's two-component fit (one component when the pool cannot support two).
@@ -136,4 +175,27 @@ pub fn llr_rows(f: &Gmm, g: &Gmm, kl: &KlTerms) -> anyhow::Result<Vec<LlrRow>> {
         });
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two well-separated clusters of errors, `n` each, spread evenly.
+    fn two_clusters(n: usize) -> Vec<f64> {
+        (0..n)
+            .flat_map(|i| {
+                let u = (i as f64 + 0.5) / n as f64 - 0.5;
+                [1.0 + 0.2 * u, 6.0 + 0.4 * u]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn two_components_are_the_papers_and_bic_chooses_among_three() {
+        let data = two_clusters(200);
+        assert_eq!(fit(&data, Components::Two).unwrap().components().len(), 2);
+        let bic = fit(&data, Components::Bic).unwrap().components().len();
+        assert!((2..=BIC_MAX_K).contains(&bic), "{bic}");
+    }
 }

@@ -22,6 +22,8 @@ pub struct Report {
     pub scenarios: (String, String),
     /// The scenario the learned predictors trained on.
     pub train_scenario: String,
+    /// The mixtures of the model-based part.
+    pub components: super::models::Components,
     /// Fig. 9's MTFA (samples).
     pub mtfa: f64,
     /// Fig. 10's MTFAs.
