@@ -22,6 +22,8 @@ use crate::{AlarmRule, Detector, DetectorError, Gmm, Step};
 pub struct ChiSquare {
     edges: Vec<f64>,
     counts: Vec<u32>,
+    /// Σ counts², kept as the counts change (exact in integers).
+    squares: u64,
     window: Ring<usize>,
     w: usize,
     threshold: f64,
@@ -61,6 +63,7 @@ impl ChiSquare {
         Ok(Self {
             edges,
             counts: vec![0; k],
+            squares: 0,
             window: Ring::new(w),
             w,
             threshold,
@@ -79,16 +82,11 @@ impl ChiSquare {
         self.counts.len()
     }
 
+    /// Pearson's statistic of a full window: Σ (o − e)² / e with e = w / k, which
+    /// is k Σ o² / w − w since Σ o = w.
     fn pearson(&self) -> f64 {
-        let expected = self.w as f64 / self.counts.len() as f64;
-        self.counts
-            .iter()
-            .map(|&o| {
-                let d = f64::from(o) - expected;
-                d * d
-            })
-            .sum::<f64>()
-            / expected
+        let (k, w) = (self.counts.len() as f64, self.w as f64);
+        k * self.squares as f64 / w - w
     }
 }
 
@@ -98,8 +96,11 @@ impl Detector for ChiSquare {
             self.skipped += 1;
         } else {
             let bin = self.edges.partition_point(|&edge| edge <= e);
+            // (o + 1)² − o² = 2o + 1, and (o − 1)² − o² = 1 − 2o.
+            self.squares += 2 * u64::from(self.counts[bin]) + 1;
             self.counts[bin] += 1;
             if let Some(old) = self.window.push(bin) {
+                self.squares -= 2 * u64::from(self.counts[old]) - 1;
                 self.counts[old] -= 1;
             }
             self.statistic = if self.window.is_full() {
@@ -117,6 +118,7 @@ impl Detector for ChiSquare {
     fn reset(&mut self) {
         self.window.clear();
         self.counts.iter_mut().for_each(|c| *c = 0);
+        self.squares = 0;
         self.statistic = 0.0;
         self.skipped = 0;
     }
@@ -143,5 +145,46 @@ impl Detector for ChiSquare {
 
     fn warm_up(&self) -> usize {
         self.w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Gaussian;
+
+    /// Pearson's statistic summed bin by bin, as its definition reads.
+    fn direct(c: &ChiSquare) -> f64 {
+        let e = c.w as f64 / c.counts.len() as f64;
+        c.counts
+            .iter()
+            .map(|&o| (f64::from(o) - e).powi(2) / e)
+            .sum()
+    }
+
+    #[test]
+    fn the_running_statistic_is_pearsons_sum_over_the_bins() {
+        let f = Gmm::new([(1.0, Gaussian::new(0.0, 1.0).unwrap())]).unwrap();
+        let mut c = ChiSquare::new(&f, 30, Some(6), 1e9).unwrap();
+        let (mut x, mut largest): (f64, f64) = (0.3, 0.0);
+        for i in 0..2_000 {
+            // A deterministic stream that wanders over every bin and sometimes
+            // stays in one.
+            x = if i % 97 < 40 {
+                2.5
+            } else {
+                (x * 7.3 + 1.1).sin() * 2.0
+            };
+            let s = c.update(x).statistic;
+            largest = largest.max(s);
+            if c.window.is_full() {
+                assert!(
+                    (s - direct(&c)).abs() <= 1e-9 * direct(&c).max(1.0),
+                    "{s} at {i}"
+                );
+            }
+        }
+        // A window all in one bin reaches the bound w (k − 1) exactly.
+        assert_eq!(largest, 150.0);
     }
 }

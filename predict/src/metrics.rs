@@ -116,15 +116,20 @@ impl Errors {
             "length mismatch"
         );
         let n = truth.len() as f64;
-        let (mut sum, mut sq) = (0.0, 0.0);
+        // Squared distances summed as they are; the square root of each (not
+        // `hypot`, several times slower, for coordinates far from overflow) for the
+        // ADE and the FDE.
+        let (mut sum, mut sq, mut last) = (0.0, 0.0, 0.0);
         for (p, t) in predicted.iter().zip(truth) {
-            let d = p.distance(*t);
-            sum += d;
-            sq += d * d;
+            let (dx, dy) = (p.x_m - t.x_m, p.y_m - t.y_m);
+            let d2 = dx * dx + dy * dy;
+            last = d2.sqrt();
+            sum += last;
+            sq += d2;
         }
         Self {
             ade_m: sum / n,
-            fde_m: predicted[predicted.len() - 1].distance(truth[truth.len() - 1]),
+            fde_m: last,
             rmse_m: (sq / n).sqrt(),
         }
     }

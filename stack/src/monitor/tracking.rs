@@ -37,17 +37,30 @@ impl Tracks {
         let ego = frame.agent(EGO_ID).map(|a| Point::new(a.x_m, a.y_m));
         self.keep.clear();
         self.keep.resize(self.tracks.len(), false);
+        // Agents mostly come in the order of their tracks: try the track after the
+        // last one found before searching.
+        let mut next = 0;
         for a in &frame.agents {
             if a.id == EGO_ID {
                 continue;
             }
             let p = Point::new(a.x_m, a.y_m);
-            let scored = watched(&config.watch, a.id, p, ego);
-            let near = ego.is_some_and(|e| e.distance(p) <= config.predict_radius_m);
+            // Squared distances to the ego against squared radii.
+            let d2 = ego.map(|e| {
+                let (dx, dy) = (p.x_m - e.x_m, p.y_m - e.y_m);
+                dx * dx + dy * dy
+            });
+            let scored = watched(&config.watch, a.id, d2);
+            let r = config.predict_radius_m;
+            let near = d2.is_some_and(|d2| d2 <= r * r);
             if !(scored || near) {
                 continue;
             }
-            let i = self.index_of(a.id, &config.slots, capacity);
+            let i = match self.tracks.get(next) {
+                Some(t) if t.agent == a.id => next,
+                _ => self.index_of(a.id, &config.slots, capacity),
+            };
+            next = i + 1;
             self.keep[i] = true;
             let true_p = truth
                 .and_then(|t| t.agent(a.id))
@@ -91,12 +104,13 @@ impl Tracks {
     }
 }
 
-/// Whether `watch` scores agent `id` at `p`, the ego being at `ego`.
-fn watched(watch: &Watch, id: AgentId, p: Point, ego: Option<Point>) -> bool {
+/// Whether `watch` scores agent `id` at squared distance `d2` from the ego (none
+/// without an ego).
+fn watched(watch: &Watch, id: AgentId, d2: Option<f64>) -> bool {
     match watch {
         Watch::Agent(agent) => *agent == id,
         Watch::Agents(ids) => ids.binary_search(&id).is_ok(),
-        Watch::Neighbours { radius_m } => ego.is_some_and(|e| e.distance(p) <= *radius_m),
+        Watch::Neighbours { radius_m } => d2.is_some_and(|d2| d2 <= radius_m * radius_m),
         Watch::All => true,
     }
 }
