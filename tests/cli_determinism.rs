@@ -102,9 +102,9 @@ fn a_batch_is_bit_identical_across_runs_and_between_one_and_two_jobs() {
     let one_job = run("one-job", "1");
     assert_eq!(
         tree(&first).len(),
-        24 * 2 + 4 + 4,
-        "result.json and stream.csv per run, summary.csv, summary.md, runs.csv and batch.json, \
-         and a calibration per scenario and predictor"
+        24 * 2 + 6 + 4,
+        "result.json and stream.csv per run, summary.csv, summary.md, runs.csv, batch.json \
+         and the outcomes figure (PNG and SVG), and a calibration per scenario and predictor"
     );
     assert_same_trees(&first, &second, "two runs with --jobs 2");
     assert_same_trees(&first, &one_job, "--jobs 2 against --jobs 1");

@@ -274,7 +274,14 @@ fn a_full_disk_fails_the_runs_it_cannot_write_and_keeps_the_finished_ones() {
     let o = batch_with_file_limit(&full, &out, 8);
     assert!(!o.status.success());
     let err = stderr(&o);
-    assert_eq!(err.matches("File too large").count(), 3, "{err}");
+    // The three runs, and the batch figure written after the summary's tables.
+    assert_eq!(
+        err.lines()
+            .filter(|l| l.starts_with("failed runs/") && l.contains("File too large"))
+            .count(),
+        3,
+        "{err}"
+    );
     assert!(
         err.lines()
             .last()

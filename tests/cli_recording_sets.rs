@@ -98,6 +98,10 @@ fn train_perturb_batch(dir: &Path, train: &Path, validation: &Path, test: &Path)
         out.to_str().unwrap(),
     ]));
     assert!(printed.contains("finished now"), "{printed}");
+    assert!(
+        !out.join("outcomes.png").exists(),
+        "open loop: no paired outcomes to draw"
+    );
     recordings_run(&out)
 }
 

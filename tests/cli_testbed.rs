@@ -196,9 +196,12 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     assert!(out.contains("16 runs: 16 finished now"), "{out}");
     let want = results(&reference);
     assert_eq!(want.len(), 16);
-    for f in ["summary.csv", "summary.md"] {
-        assert!(reference.join(f).is_file());
+    for f in ["summary.csv", "summary.md", "outcomes.png", "outcomes.svg"] {
+        assert!(reference.join(f).is_file(), "{f} missing: {out}");
     }
+    // The figure shows every closed-loop group.
+    let svg = std::fs::read_to_string(reference.join("outcomes.svg")).unwrap();
+    assert!(svg.contains("runs with a collision, per handover policy"));
     assert_eq!(
         std::fs::read_to_string(reference.join("summary.csv"))
             .unwrap()

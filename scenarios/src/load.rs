@@ -26,9 +26,13 @@ fn shortest(set: &RecordingSet) -> Option<&Recording> {
         .min_by(|a, b| a.duration_s().total_cmp(&b.duration_s()))
 }
 
-/// `e`, saying which recording of `set` (if any) it was checked against.
+/// `e`, when it is about a time of the run (the sampling window, a deviation's
+/// start, the onset), saying which recording of `set` (if any) it was checked
+/// against.
 fn in_shortest(mut e: Invalid, set: Option<&RecordingSet>) -> Invalid {
-    if let Some(r) = set.and_then(shortest) {
+    let timing =
+        e.field == "replay.files" || e.field.ends_with("time_s") || e.field.starts_with("ood");
+    if let Some(r) = set.and_then(shortest).filter(|_| timing) {
         e.message = format!(
             "{} (checked against the set's shortest recording, {}, which lasts {} s; \
              `replay.min_duration_s` leaves short recordings out)",

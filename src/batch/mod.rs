@@ -3,6 +3,8 @@
 
 mod atomic;
 mod calibrations;
+mod group;
+mod outcome_figure;
 mod record;
 mod row;
 mod runs_table;

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use stack::system_calibration::MeasuredRate;
 
 use super::atomic::write_atomic;
+use super::group::{BOOTSTRAP_SEED, GroupKey, point_cell};
 use super::record::{optional_cell, read_all};
 use super::row::{Row, Severity, quantile, sorted_delays};
 
@@ -31,9 +32,6 @@ const CSV_HEADER: [&str; 14] = [
     "collisions_oracle",
     "hard_brakes_oracle",
 ];
-
-/// Seed of the bootstrap intervals of the paired table.
-const BOOTSTRAP_SEED: u64 = 20_241_215;
 
 /// The paired-outcomes table of the closed-loop groups: runs with a collision per
 /// policy, and the monitor's and the oracle's handover against none, run by run.
@@ -190,20 +188,6 @@ fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
     Ok(csv.into_inner().map_err(|e| e.into_error())?)
 }
 
-/// Runs summarised together: the same point of the sweep, scenario, predictor
-/// and handover detector.
-type GroupKey = (Vec<String>, String, String, String);
-
-/// The sweep point of a group as a table cell (`takeover_s=1, …`).
-fn point_cell(parameters: &[String], values: &[String]) -> String {
-    parameters
-        .iter()
-        .zip(values)
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// Writes `summary.csv`, `summary.md` and `runs.csv` from the finished runs
 /// among `dirs`, whose swept parameters are `parameters` (empty without a sweep).
 ///
@@ -295,6 +279,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
         &super::runs_table::runs_csv(parameters, &records)?,
     )?;
     let mut files = vec![csv_path, md_path, runs_path];
+    files.extend(super::outcome_figure::write(out, parameters, &groups)?);
     files.extend(super::sweep_figures::write(out, parameters, &rows)?);
     Ok(files)
 }

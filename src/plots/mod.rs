@@ -3,10 +3,12 @@
 //! Fig. 8) and error histograms with the fitted mixtures (Fig. 5); of the
 //! reproduction, delays at one MTFA (Fig. 9) and delay against MTFA (Fig. 10); of
 //! `realism`, quantile–quantile panels of a scenario against recordings; of a
-//! batch's sweep, its measures against each swept parameter.
+//! batch, its paired outcomes per group and its measures against each swept
+//! parameter.
 
 mod figure;
 mod figures;
+mod outcomes;
 mod paper;
 mod realism;
 mod sweep;
@@ -20,6 +22,7 @@ use plotters::prelude::*;
 pub use figure::Figure;
 use figure::plot_err;
 pub use figures::{HistogramFigure, StreamFigure, TrajectoryFigure};
+pub use outcomes::{Interval, OutcomeGroup, OutcomesFigure};
 pub use paper::{DelayBarsFigure, TradeOffFigure};
 pub use realism::QqFigure;
 pub use sweep::{SweepFigure, SweepSeries};

@@ -57,6 +57,20 @@ pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
     Binomial::new(0.5, n).map_or(f64::NAN, |d| (2.0 * d.cdf(b.min(c))).min(1.0))
 }
 
+/// Wilson's 95 % interval of a share of `k` runs out of `n` (`(0, 1)` without a
+/// run): unlike the normal approximation it stays inside `[0, 1]` and is not
+/// empty at `k = 0`.
+pub fn wilson95(k: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (n, p, z) = (n as f64, k as f64 / n as f64, 1.959_963_984_540_054);
+    let z2 = z * z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
 /// The paired outcomes of `runs`, with bootstrap intervals drawn from `seed`.
 pub fn paired_outcomes(runs: &[Paired], seed: u64) -> PairedOutcomes {
     let count = |i: usize| runs.iter().filter(|r| r[i]).count() as u64;
@@ -149,6 +163,22 @@ mod tests {
         let none = paired_outcomes(&[[false; 3]; 5], 1);
         assert_eq!(none.monitor_vs_none.p_value, 1.0);
         assert_eq!(none.share_of_oracle_benefit, None);
+    }
+
+    #[test]
+    fn wilsons_interval_matches_its_closed_form_and_stays_in_the_unit_interval() {
+        // 0 of 20: (0, z²/(n + z²)) = (0, 0.1611).
+        let (lo, hi) = wilson95(0, 20);
+        assert_eq!(lo, 0.0);
+        assert!((hi - 0.161_13).abs() < 1e-4, "{hi}");
+        // 16 of 400 (the oracle-free collisions of intersection-ood): 0.0248–0.0640.
+        let (lo, hi) = wilson95(16, 400);
+        assert!(
+            (lo - 0.024_8).abs() < 1e-3 && (hi - 0.064_0).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+        assert_eq!(wilson95(20, 20).1, 1.0);
+        assert_eq!(wilson95(0, 0), (0.0, 1.0));
     }
 
     #[test]

@@ -568,31 +568,43 @@ fn a_history_perturbation_of_a_recorded_vehicle_is_executed_by_the_monitor() {
         "frame_step_s = 0.5\nhistory_frames = 4\nfuture_frames = 4",
         "\n[monitor]\ntarget = 6\n\n[[deviations]]\ntime_s = 5.0\nagent = 6\nkind = \"history-perturbation\"\nduration_s = 3.0\nmagnitude_m = 0.5\n",
     );
+    let perturbed_at = perturbed_predictions(&s);
+    assert!(!perturbed_at.is_empty());
+    assert!(
+        perturbed_at
+            .iter()
+            .all(|(t, a)| (5.0..=8.0).contains(t) && *a == 6),
+        "{perturbed_at:?}"
+    );
+}
+
+/// The (time, agent) of every prediction of `s`'s replay, predicted by constant
+/// velocity (L_I = L_O = 4), that was made from a perturbed history; the runner
+/// leaves observation-level deviations to the monitor.
+fn perturbed_predictions(s: &Scenario) -> Vec<(f64, u32)> {
     let cv = ConstantVelocity::new(4, 4).unwrap();
     let config = MonitorConfig {
-        perturbations: stack::experiment::perturbation_plans(&s, &experiment_config(), Metric::Ade),
+        perturbations: stack::experiment::perturbation_plans(s, &experiment_config(), Metric::Ade),
         ..MonitorConfig::scoring(Watch::from(s.monitor()), 0.0)
     };
     let mut monitor = Monitor::new(&cv, config);
-    let mut perturbed_at = Vec::new();
-    // The runner leaves observation-level deviations to the monitor.
+    let mut perturbed = Vec::new();
     sim::run(
         &mut ReplayBackend::new(),
-        &s,
+        s,
         |_, f: &Frame, _: &ReplayBackend| {
             let step = monitor.observe(f)?;
-            if step.predictions.iter().any(|p| p.perturbed_frame.is_some()) {
-                perturbed_at.push(step.time_s);
-            }
+            perturbed.extend(
+                step.predictions
+                    .iter()
+                    .filter(|p| p.perturbed_frame.is_some())
+                    .map(|p| (step.time_s, p.agent)),
+            );
             Ok::<(), predict::PredictError>(())
         },
     )
     .unwrap();
-    assert!(!perturbed_at.is_empty());
-    assert!(
-        perturbed_at.iter().all(|t| (5.0..=8.0).contains(t)),
-        "{perturbed_at:?}"
-    );
+    perturbed
 }
 
 #[test]
@@ -680,34 +692,12 @@ fn a_history_perturbation_without_an_agent_perturbs_every_watched_agent() {
         "\n[monitor]\nall = true\n\n[[deviations]]\ntime_s = 5.0\nkind = \"history-perturbation\"\nduration_s = 3.0\nmagnitude_m = 0.5\n",
     );
     assert_eq!(s.deviations()[0].agent, None);
-    let cv = ConstantVelocity::new(4, 4).unwrap();
-    let config = MonitorConfig {
-        perturbations: stack::experiment::perturbation_plans(&s, &experiment_config(), Metric::Ade),
-        ..MonitorConfig::scoring(Watch::from(s.monitor()), 0.0)
-    };
-    let mut monitor = Monitor::new(&cv, config);
-    let mut perturbed = std::collections::BTreeSet::new();
-    let mut outside = Vec::new();
-    sim::run(
-        &mut ReplayBackend::new(),
-        &s,
-        |_, f: &Frame, _: &ReplayBackend| {
-            let step = monitor.observe(f)?;
-            for p in step
-                .predictions
-                .iter()
-                .filter(|p| p.perturbed_frame.is_some())
-            {
-                if (5.0..=8.0).contains(&step.time_s) {
-                    perturbed.insert(p.agent);
-                } else {
-                    outside.push((step.time_s, p.agent));
-                }
-            }
-            Ok::<(), predict::PredictError>(())
-        },
-    )
-    .unwrap();
+    let all = perturbed_predictions(&s);
+    let outside: Vec<_> = all
+        .iter()
+        .filter(|(t, _)| !(5.0..=8.0).contains(t))
+        .collect();
+    let perturbed: std::collections::BTreeSet<u32> = all.iter().map(|(_, a)| *a).collect();
     assert_eq!(perturbed.into_iter().collect::<Vec<_>>(), [6, 8]);
     assert!(outside.is_empty(), "{outside:?}");
 }
