@@ -170,16 +170,9 @@ fn recording(
             b.future_frames
         );
     }
-    let scenarios = match replay.recording_set() {
-        Some(set) => (1..=set.recordings.len() as u64)
-            .map(|seed| replay.clone().with_seed(seed))
-            .collect(),
-        None => vec![replay],
-    };
-    Ok(scenarios
-        .into_iter()
-        .map(|scenario| ProfileRun {
-            scenario,
+    Ok(stack::sources::run_seeds(&replay, replay.seed(), 1)
+        .map(|seed| ProfileRun {
+            scenario: replay.clone().with_seed(seed),
             backend: sim::BackendKind::Replay,
         })
         .collect())

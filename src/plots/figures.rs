@@ -22,6 +22,17 @@ pub(super) fn colour(i: usize) -> RGBColor {
 /// A range of values narrower than this is drawn as one unit around its values.
 const FLAT_SPAN: f64 = 1e-9;
 
+/// The label of category axis position `x` (categories at 0, 1, …): the
+/// category's own at a whole position, nothing between.
+pub(super) fn category_label(labels: &[String], x: f64) -> String {
+    let i = x.round();
+    if (x - i).abs() < 1e-6 && i >= 0.0 {
+        labels.get(i as usize).cloned().unwrap_or_default()
+    } else {
+        String::new()
+    }
+}
+
 pub(super) fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::figure::{Figure, legend, plot_err};
-use super::figures::{colour, span};
+use super::figures::{category_label, colour, span};
 
 /// A value and its 95 % interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,14 +74,7 @@ impl OutcomesFigure {
             .configure_mesh()
             .light_line_style(WHITE)
             .x_labels(n)
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 {
-                    labels.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
+            .x_label_formatter(&|x| category_label(&labels, *x))
             .y_desc(y_desc)
             .draw()
             .map_err(plot_err)?;

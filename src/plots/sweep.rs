@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::figure::{Figure, legend, plot_err};
-use super::figures::{colour, span};
+use super::figures::{category_label, colour, span};
 
 /// One group's measures at each of the parameter's values (`None`: no run, or
 /// nothing to measure there).
@@ -78,14 +78,7 @@ impl SweepFigure {
             .configure_mesh()
             .light_line_style(WHITE)
             .x_labels(n)
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 {
-                    values.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
+            .x_label_formatter(&|x| category_label(&values, *x))
             .x_desc(self.parameter.as_str())
             .y_desc(y_desc)
             .draw()

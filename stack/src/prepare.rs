@@ -147,10 +147,7 @@ pub fn limits_of(
     backend: BackendKind,
 ) -> anyhow::Result<KinematicLimits> {
     let s = reference.sampling();
-    let seeds: Vec<u64> = match reference.recording_set() {
-        Some(set) => (1..=set.recordings.len() as u64).collect(),
-        None => vec![CALIBRATION_SEED],
-    };
+    let seeds = crate::sources::run_seeds(reference, CALIBRATION_SEED, 1);
     let horizon_s = s.future_frames as f64 * s.frame_step_s;
     let mut samples = Vec::new();
     for seed in seeds {

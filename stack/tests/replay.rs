@@ -552,22 +552,10 @@ fn a_native_run_replayed_from_its_csv_gives_the_same_error_streams() {
 
 #[test]
 fn a_history_perturbation_of_a_recorded_vehicle_is_executed_by_the_monitor() {
-    let dir = folder("perturbation");
     let rows: Vec<String> = (0..=100)
         .map(|f| ngsim_row(6, f, 6.0, 4.0 * f as f64, 40.0, 1))
         .collect();
-    let file = write(
-        &dir,
-        "p.csv",
-        &format!("{NGSIM_HEADER}\n{}\n", rows.join("\n")),
-    );
-    let s = replay_scenario(
-        &file,
-        "ngsim",
-        (0.0, 10.0),
-        "frame_step_s = 0.5\nhistory_frames = 4\nfuture_frames = 4",
-        "\n[monitor]\ntarget = 6\n\n[[deviations]]\ntime_s = 5.0\nagent = 6\nkind = \"history-perturbation\"\nduration_s = 3.0\nmagnitude_m = 0.5\n",
-    );
+    let s = perturbation_replay("perturbation", &rows, "target = 6", "agent = 6\n");
     let perturbed_at = perturbed_predictions(&s);
     assert!(!perturbed_at.is_empty());
     assert!(
@@ -576,6 +564,27 @@ fn a_history_perturbation_of_a_recorded_vehicle_is_executed_by_the_monitor() {
             .all(|(t, a)| (5.0..=8.0).contains(t) && *a == 6),
         "{perturbed_at:?}"
     );
+}
+
+/// A 10 s replay of the NGSIM `rows` (0.5 s frames, L_I = L_O = 4) watching
+/// `monitor`, with a 0.5 m history perturbation from 5 s to 8 s of the agent
+/// `agent` names (`agent = ID\n`, or nothing: every watched agent).
+fn perturbation_replay(name: &str, rows: &[String], monitor: &str, agent: &str) -> Scenario {
+    let file = write(
+        &folder(name),
+        "p.csv",
+        &format!("{NGSIM_HEADER}\n{}\n", rows.join("\n")),
+    );
+    replay_scenario(
+        &file,
+        "ngsim",
+        (0.0, 10.0),
+        "frame_step_s = 0.5\nhistory_frames = 4\nfuture_frames = 4",
+        &format!(
+            "\n[monitor]\n{monitor}\n\n[[deviations]]\ntime_s = 5.0\n{agent}\
+             kind = \"history-perturbation\"\nduration_s = 3.0\nmagnitude_m = 0.5\n"
+        ),
+    )
 }
 
 /// The (time, agent) of every prediction of `s`'s replay, predicted by constant
@@ -670,7 +679,6 @@ fn a_recording_set_reads_each_files_span_and_longest_vehicle_and_replays_it() {
 
 #[test]
 fn a_history_perturbation_without_an_agent_perturbs_every_watched_agent() {
-    let dir = folder("perturb-all");
     let rows: Vec<String> = (0..=100)
         .flat_map(|f| {
             [
@@ -679,18 +687,7 @@ fn a_history_perturbation_without_an_agent_perturbs_every_watched_agent() {
             ]
         })
         .collect();
-    let file = write(
-        &dir,
-        "p.csv",
-        &format!("{NGSIM_HEADER}\n{}\n", rows.join("\n")),
-    );
-    let s = replay_scenario(
-        &file,
-        "ngsim",
-        (0.0, 10.0),
-        "frame_step_s = 0.5\nhistory_frames = 4\nfuture_frames = 4",
-        "\n[monitor]\nall = true\n\n[[deviations]]\ntime_s = 5.0\nkind = \"history-perturbation\"\nduration_s = 3.0\nmagnitude_m = 0.5\n",
-    );
+    let s = perturbation_replay("perturb-all", &rows, "all = true", "");
     assert_eq!(s.deviations()[0].agent, None);
     let all = perturbed_predictions(&s);
     let outside: Vec<_> = all
