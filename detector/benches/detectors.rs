@@ -1,4 +1,4 @@
-//! Speed of one detector update, and of a full 10,000-trial MTFA + WADD evaluation.
+//! Speed of one detector update, of a run over a long stream, and of a full 10,000-trial MTFA + WADD evaluation.
 //!
 //! `cargo bench -p detector --bench detectors`
 
@@ -43,6 +43,27 @@ fn updates(c: &mut Criterion) {
     group.finish();
 }
 
+/// `run_into` over one 200,000-sample stream (what the Python package's
+/// `Detector.run` calls), the output buffer reused.
+fn runs(c: &mut Criterion) {
+    let (f, g) = models();
+    let mut rng = Pcg64Mcg::seed_from_u64(2);
+    let xs: Vec<f64> = (0..200_000).map(|_| f.sample(&mut rng)).collect();
+    let mut out = Vec::with_capacity(xs.len());
+    let mut group = c.benchmark_group("run_200k");
+    group.throughput(Throughput::Elements(xs.len() as u64));
+    for kind in DetectorKind::ALL {
+        let mut det = AnyDetector::build(kind, &f, &g, &DetectorOptions::default(), 1e9).unwrap();
+        group.bench_function(kind.name(), |b| {
+            b.iter(|| {
+                out.clear();
+                black_box(det.run_into(black_box(&xs), &mut out))
+            })
+        });
+    }
+    group.finish();
+}
+
 fn evaluation(c: &mut Criterion) {
     let (f, g) = models();
     let options = McOptions {
@@ -66,5 +87,5 @@ fn evaluation(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, updates, evaluation);
+criterion_group!(benches, updates, runs, evaluation);
 criterion_main!(benches);

@@ -60,6 +60,35 @@ impl AnyDetector {
         })
     }
 
+    /// What [`update_prepared`](Self::update_prepared) takes for each of `xs`,
+    /// into `out` (as many as the shorter holds): a CUSUM's log-likelihood
+    /// ratios ([`LogLikelihoodRatio::ratios_into`](crate::LogLikelihoodRatio::ratios_into),
+    /// many at a time), the observations themselves for the other detectors. It
+    /// depends on the detector's parameters only, never on its state, so one
+    /// detector prepares the observations of all its clones.
+    pub fn prepare_into(&self, xs: &[f64], out: &mut [f64]) {
+        match self {
+            Self::Cusum(d) => d.log_likelihood_ratio().ratios_into(xs, out),
+            Self::ZScore(_) | Self::ChiSquare(_) => {
+                for (o, &x) in out.iter_mut().zip(xs) {
+                    *o = x;
+                }
+            }
+        }
+    }
+
+    /// [`update`](Detector::update) on an observation prepared by
+    /// [`prepare_into`](Self::prepare_into) of this detector or of one with the
+    /// same parameters: the same step, bit for bit.
+    #[inline]
+    pub fn update_prepared(&mut self, prepared: f64) -> Step {
+        match self {
+            Self::Cusum(d) => d.update_ratio(prepared),
+            Self::ZScore(d) => d.update(prepared),
+            Self::ChiSquare(d) => d.update(prepared),
+        }
+    }
+
     fn inner(&self) -> &dyn Detector {
         match self {
             Self::Cusum(d) => d,

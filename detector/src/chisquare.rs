@@ -24,7 +24,8 @@ pub struct ChiSquare {
     counts: Vec<u32>,
     /// Σ counts², kept as the counts change (exact in integers).
     squares: u64,
-    window: Ring<usize>,
+    /// The bins of the window's observations (k ≤ 65,535).
+    window: Ring<u16>,
     w: usize,
     threshold: f64,
     statistic: f64,
@@ -95,11 +96,16 @@ impl Detector for ChiSquare {
         if !e.is_finite() {
             self.skipped += 1;
         } else {
-            let bin = self.edges.partition_point(|&edge| edge <= e);
+            // The edges are sorted, so the bin is the number of edges at or below
+            // `e`: counted without a branch (k − 1 comparisons, a handful by
+            // default), not found by bisection, whose branches a stream of errors
+            // makes unpredictable.
+            let bin = self.edges.iter().filter(|&&edge| edge <= e).count();
             // (o + 1)² − o² = 2o + 1, and (o − 1)² − o² = 1 − 2o.
             self.squares += 2 * u64::from(self.counts[bin]) + 1;
             self.counts[bin] += 1;
-            if let Some(old) = self.window.push(bin) {
+            // `bin < k ≤ u16::MAX`, as `new` clamps k.
+            if let Some(old) = self.window.push(bin as u16).map(usize::from) {
                 self.squares -= 2 * u64::from(self.counts[old]) - 1;
                 self.counts[old] -= 1;
             }

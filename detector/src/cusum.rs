@@ -9,9 +9,15 @@
 //! | Robust | the pre-change mixture | the pre-change mixture shifted by κ: `f(e − κ)` |
 //!
 //! Each update is O(1) and allocates nothing: Gaussian ratios reduce to a quadratic
-//! in `e`, mixture ratios to one `exp` per extra component and one `ln`.
+//! in `e`, mixture ratios to one `exp` per component beyond the largest and one
+//! `ln`, in the crate's own arithmetic, batched when many are asked at once
+//! ([`LogLikelihoodRatio::ratios_into`], [`Detector::run_into`]).
+
+use pulp::{Arch, Simd, WithSimd};
 
 use crate::gmm::LogTerms;
+use crate::ratios::{mixture_ratio, mixture_ratios};
+use crate::walk::Walk;
 use crate::{AlarmRule, Detector, DetectorError, Gaussian, Gmm, Step};
 
 /// Which of the paper's CUSUM variants a [`Cusum`] is.
@@ -104,16 +110,24 @@ impl LogLikelihoodRatio {
     pub fn at(&self, e: f64) -> f64 {
         match self {
             Self::Quadratic { a, b, c } => (a * e + b) * e + c,
-            Self::Mixture { g, f } => {
-                let (mg, sg) = g.0.max_and_sum(e);
-                let (mf, sf) = f.0.max_and_sum(e);
-                let ratio = sg / sf;
-                if ratio == 1.0 {
-                    mg - mf
-                } else {
-                    (mg - mf) + ratio.ln()
+            Self::Mixture { g, f } => mixture_ratio(&g.0, &f.0, e),
+        }
+    }
+
+    /// [`at`](Self::at) of each `xs[i]` into `out[i]` (as many as the shorter of
+    /// the two holds), NaN for a non-finite `xs[i]`: the same values as `at` one
+    /// by one, bit for bit, many at a time in SIMD lanes.
+    #[inline(always)]
+    pub fn ratios_into(&self, xs: &[f64], out: &mut [f64]) {
+        match self {
+            // `at`'s operations, spelled out so that the loop vectorises.
+            &Self::Quadratic { a, b, c } => {
+                for (r, &e) in out.iter_mut().zip(xs) {
+                    let q = (a * e + b) * e + c;
+                    *r = if e.is_finite() { q } else { f64::NAN };
                 }
             }
+            Self::Mixture { g, f } => mixture_ratios(&g.0, &f.0, xs, out),
         }
     }
 }
@@ -124,18 +138,9 @@ pub struct Cusum {
     variant: Variant,
     llr: LogLikelihoodRatio,
     threshold: f64,
-    statistic: f64,
-    /// `S_t`, the running sum of log-likelihood ratios since the last rebase.
-    sum: f64,
-    /// `min(0, S_1, …, S_t)`, so that `W_t = S_t − low`.
-    low: f64,
+    walk: Walk,
     skipped: u64,
 }
-
-/// The walk `S_t` is rebased (to `S = W`, `low = 0`) once it leaves
-/// `[−REBASE, REBASE]`, so that `W = S − low` keeps an absolute rounding error near
-/// `ulp(REBASE)` ≈ 2e-13.
-const REBASE: f64 = 1024.0;
 
 /// Observations per block of [`Cusum::run_into`](Detector::run_into): a block's
 /// ratios and statistics (2 KiB each) stay in the L1 cache between the passes.
@@ -214,9 +219,7 @@ impl Cusum {
             variant,
             llr,
             threshold,
-            statistic: 0.0,
-            sum: 0.0,
-            low: 0.0,
+            walk: Walk::default(),
             skipped: 0,
         })
     }
@@ -231,6 +234,24 @@ impl Cusum {
         &self.llr
     }
 
+    /// Adds one log-likelihood ratio, as [`update`](Detector::update) does with
+    /// the ratio of its observation (NaN: skipped). With ratios from
+    /// [`LogLikelihoodRatio::ratios_into`], many observations' ratios can be
+    /// computed at once for many clones of one CUSUM.
+    #[inline]
+    pub fn update_ratio(&mut self, llr: f64) -> Step {
+        if llr.is_nan() {
+            self.skipped += 1;
+        } else {
+            self.walk.step(llr);
+        }
+        let statistic = self.walk.statistic();
+        Step {
+            statistic,
+            alarm: statistic >= self.threshold,
+        }
+    }
+
     /// The same detector with another threshold, statistic reset.
     ///
     /// # Errors
@@ -240,83 +261,46 @@ impl Cusum {
     }
 }
 
-/// One step of the walk: `W_t = max(0, W_{t−1} + llr)`, kept as `S_t − min(0, S_1,
-/// …, S_t)` for the running sum `S`: the same statistic to float rounding, but one
-/// update waits on the last only through an addition (and, beside it, a minimum),
-/// not through an addition, a maximum and a minimum in a row. That chain is what
-/// bounds a Single update.
-#[inline(always)]
-fn accumulate(sum: &mut f64, low: &mut f64, statistic: &mut f64, llr: f64) {
-    let s = *sum + llr;
-    let l = if s < *low { s } else { *low };
-    // |S| ≤ REBASE at every step kept implies low ≥ −REBASE.
-    if s.abs() <= REBASE {
-        *sum = s;
-        *low = l;
-        *statistic = s - l;
-    } else {
-        // Rarely (a long walk, or an extreme error): restart the walk at the
-        // statistic, saturated so that a finite error cannot make W infinite.
-        let w = (*statistic + llr).clamp(0.0, f64::MAX);
-        *sum = w;
-        *low = 0.0;
-        *statistic = w;
-    }
+/// [`Cusum::run_into`]'s work, for [`Arch::dispatch`]: compiled for the best
+/// instruction set the processor has, chosen at run time.
+struct Run<'a> {
+    llr: &'a LogLikelihoodRatio,
+    walk: &'a mut Walk,
+    xs: &'a [f64],
+    out: &'a mut Vec<f64>,
 }
 
-/// The walk over a block of ratios, `walked[i]` the statistic after `ratios[i]`
-/// (NaN: skipped); returns how many were skipped. Kept out of line so that the
-/// walk's state stays in registers, away from the pressure of the ratios' loops.
-#[inline(never)]
-fn walk(state: (&mut f64, &mut f64, &mut f64), ratios: &[f64], walked: &mut [f64]) -> u64 {
-    let (sum, low, statistic) = state;
-    let (mut s, mut l, mut w) = (*sum, *low, *statistic);
-    let mut skipped = 0;
-    for (out, &r) in walked.iter_mut().zip(ratios) {
-        if r.is_nan() {
-            skipped += 1;
-        } else {
-            accumulate(&mut s, &mut l, &mut w, r);
+impl WithSimd for Run<'_> {
+    /// Observations skipped.
+    type Output = u64;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _: S) -> u64 {
+        let mut ratios = [0.0; RUN_BLOCK];
+        let mut skipped = 0;
+        self.out.reserve(self.xs.len());
+        for xs in self.xs.chunks(RUN_BLOCK) {
+            let ratios = &mut ratios[..xs.len()];
+            self.llr.ratios_into(xs, ratios);
+            skipped += self.walk.run(ratios, self.out);
         }
-        *out = w;
+        skipped
     }
-    (*sum, *low, *statistic) = (s, l, w);
-    skipped
 }
 
 impl Detector for Cusum {
-    /// Block by block: the block's log-likelihood ratios first (the Gaussian
-    /// quadratic's loop vectorises), then the walk over them with its state in
-    /// registers. The same arithmetic as [`update`](Detector::update), so the
-    /// same statistics bit for bit.
+    /// Block by block: the block's log-likelihood ratios first
+    /// ([`LogLikelihoodRatio::ratios_into`], in SIMD lanes), then the walk over
+    /// them, whole blocks of its running sum at a time. The same arithmetic as
+    /// [`update`](Detector::update), so the same statistics bit for bit.
     fn run_into(&mut self, xs: &[f64], out: &mut Vec<f64>) -> bool {
-        let (mut sum, mut low, mut statistic) = (self.sum, self.low, self.statistic);
-        let mut skipped = 0;
-        let mut ratios = [0.0; RUN_BLOCK];
-        let mut walked = [0.0; RUN_BLOCK];
-        out.reserve(xs.len());
-        for block in xs.chunks(RUN_BLOCK) {
-            let ratios = &mut ratios[..block.len()];
-            let walked = &mut walked[..block.len()];
-            match &self.llr {
-                // `at`'s operations, spelled out so that the loop vectorises.
-                &LogLikelihoodRatio::Quadratic { a, b, c } => {
-                    for (r, &e) in ratios.iter_mut().zip(block) {
-                        let q = (a * e + b) * e + c;
-                        *r = if e.is_finite() { q } else { f64::NAN };
-                    }
-                }
-                llr @ LogLikelihoodRatio::Mixture { .. } => {
-                    for (r, &e) in ratios.iter_mut().zip(block) {
-                        *r = if e.is_finite() { llr.at(e) } else { f64::NAN };
-                    }
-                }
-            }
-            skipped += walk((&mut sum, &mut low, &mut statistic), ratios, walked);
-            out.extend_from_slice(walked);
-        }
-        (self.sum, self.low, self.statistic) = (sum, low, statistic);
-        self.skipped += skipped;
+        let run = Run {
+            llr: &self.llr,
+            walk: &mut self.walk,
+            xs,
+            out,
+        };
+        self.skipped += Arch::new().dispatch(run);
         !xs.is_empty() && self.alarmed()
     }
 
@@ -327,21 +311,11 @@ impl Detector for Cusum {
         } else {
             f64::NAN
         };
-        if llr.is_nan() {
-            self.skipped += 1;
-        } else {
-            accumulate(&mut self.sum, &mut self.low, &mut self.statistic, llr);
-        }
-        Step {
-            statistic: self.statistic,
-            alarm: self.statistic >= self.threshold,
-        }
+        self.update_ratio(llr)
     }
 
     fn reset(&mut self) {
-        self.statistic = 0.0;
-        self.sum = 0.0;
-        self.low = 0.0;
+        self.walk = Walk::default();
         self.skipped = 0;
     }
 
@@ -350,7 +324,7 @@ impl Detector for Cusum {
     }
 
     fn statistic(&self) -> f64 {
-        self.statistic
+        self.walk.statistic()
     }
 
     fn threshold(&self) -> f64 {
@@ -387,8 +361,10 @@ mod tests {
     #[test]
     fn the_running_sum_form_is_the_recursion_to_rounding() {
         let f = Gaussian::new(0.0, 1.0).unwrap();
-        let g = Gaussian::new(1.0, 1.5).unwrap();
+        let g = Gaussian::new(2.0, 1.5).unwrap();
         let mut d = Cusum::gaussian(&f, &g, 5.0).unwrap();
+        // A few units in the last place of the largest sum kept.
+        let tolerance = 4.0 * crate::walk::REBASE * f64::EPSILON;
         let mut rng = Pcg64Mcg::seed_from_u64(7);
         let mut w: f64 = 0.0;
         let (mut rebased_low, mut above) = (false, false);
@@ -401,13 +377,13 @@ mod tests {
             w = (w + d.log_likelihood_ratio().at(e)).max(0.0);
             let s = d.update(e);
             assert!(
-                (s.statistic - w).abs() <= 1e-12 * (1.0 + w),
+                (s.statistic - w).abs() <= tolerance * (1.0 + w),
                 "t={t}: {} vs {w}",
                 s.statistic
             );
             assert_eq!(s.alarm, s.statistic >= 5.0);
-            rebased_low |= t < 20_000 && d.low == 0.0 && d.sum == d.statistic && t > 1000;
-            above |= w > 2.0 * REBASE;
+            rebased_low |= t < 20_000 && t > 1000 && d.walk.just_rebased();
+            above |= w > 2.0 * crate::walk::REBASE;
         }
         assert!(rebased_low && above);
     }

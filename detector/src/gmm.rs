@@ -218,7 +218,7 @@ pub(crate) struct Term {
 /// A mixture's log-density in a form that costs one `exp` per extra component.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct LogTerms {
-    terms: Vec<Term>,
+    pub(crate) terms: Vec<Term>,
 }
 
 impl LogTerms {
@@ -266,8 +266,8 @@ impl LogTerms {
 }
 
 impl Term {
-    #[inline]
-    fn at(&self, x: f64) -> f64 {
+    #[inline(always)]
+    pub(crate) fn at(&self, x: f64) -> f64 {
         let d = x - self.mean;
         self.offset - self.half_precision * d * d
     }

@@ -41,6 +41,7 @@ mod blocks;
 mod chisquare;
 mod cusum;
 mod detector;
+mod elementary;
 mod error;
 mod evaluate;
 mod fit;
@@ -51,6 +52,8 @@ mod law;
 mod markov;
 mod moments;
 mod passage;
+mod ratios;
+mod walk;
 mod window;
 mod zscore;
 

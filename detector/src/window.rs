@@ -30,7 +30,11 @@ impl<T: Copy> Ring<T> {
             None
         } else {
             let old = std::mem::replace(&mut self.values[self.next], value);
-            self.next = (self.next + 1) % self.capacity;
+            // Not `% capacity`: an integer division on every push.
+            self.next += 1;
+            if self.next == self.capacity {
+                self.next = 0;
+            }
             Some(old)
         }
     }

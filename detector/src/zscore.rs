@@ -61,9 +61,11 @@ impl ZScore {
     }
 
     fn score(&self, e: f64) -> f64 {
-        let n = self.w as f64;
-        let mean = self.sum / n;
-        let var = (self.sum_sq / n - mean * mean).max(0.0);
+        // Products with 1/w, not quotients by w: the two divisions would stand in
+        // line before the square root.
+        let inv_n = 1.0 / self.w as f64;
+        let mean = self.sum * inv_n;
+        let var = (self.sum_sq * inv_n - mean * mean).max(0.0);
         let d = (e - self.origin - mean).abs();
         if var > 0.0 {
             (d / var.sqrt()).min(f64::MAX)
@@ -78,8 +80,10 @@ impl ZScore {
         let n = self.w as f64;
         let mean = self.window.iter().sum::<f64>() / n;
         self.origin = mean;
-        self.sum = self.window.iter().map(|x| x - mean).sum();
-        self.sum_sq = self.window.iter().map(|x| (x - mean) * (x - mean)).sum();
+        (self.sum, self.sum_sq) = self.window.iter().fold((0.0, 0.0), |(s, q), x| {
+            let d = x - mean;
+            (s + d, q + d * d)
+        });
         self.since_refresh = 0;
     }
 }

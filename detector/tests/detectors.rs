@@ -317,3 +317,31 @@ fn run_into_equals_update_one_by_one_for_every_detector() {
         assert!(!many.run_into(&[], &mut got), "{kind}");
     }
 }
+
+#[test]
+fn prepared_updates_equal_plain_ones_for_every_detector() {
+    let f = Gmm::new([
+        (0.7, Gaussian::new(0.5, 0.2).unwrap()),
+        (0.3, Gaussian::new(1.5, 0.6).unwrap()),
+    ])
+    .unwrap();
+    let g = f.shifted(1.0).unwrap();
+    let mut xs: Vec<f64> = (0..500)
+        .map(|i| 0.5 + ((i * 7919) % 1000) as f64 / 400.0)
+        .collect();
+    xs[3] = f64::NAN;
+    xs[4] = f64::NEG_INFINITY;
+    for kind in DetectorKind::ALL {
+        let options = DetectorOptions::default();
+        let template = AnyDetector::build(kind, &f, &g, &options, 5.0).unwrap();
+        let mut prepared = vec![0.0; xs.len()];
+        template.prepare_into(&xs, &mut prepared);
+        let (mut plain, mut two_halves) = (template.clone(), template.clone());
+        for (&x, &p) in xs.iter().zip(&prepared) {
+            let (a, b) = (plain.update(x), two_halves.update_prepared(p));
+            assert_eq!(a.statistic.to_bits(), b.statistic.to_bits(), "{kind}");
+            assert_eq!(a.alarm, b.alarm, "{kind}");
+        }
+        assert_eq!(plain.skipped(), two_halves.skipped(), "{kind}");
+    }
+}

@@ -115,18 +115,29 @@ impl Errors {
             !truth.is_empty() && predicted.len() == truth.len(),
             "length mismatch"
         );
-        let n = truth.len() as f64;
+        Self::of_pairs(predicted.iter().copied().zip(truth.iter().copied()))
+    }
+
+    /// The three errors over `(predicted, true)` position pairs in horizon order,
+    /// as [`of`](Self::of) on the two sequences (without collecting them first).
+    ///
+    /// # Panics
+    /// On no pair at all.
+    pub fn of_pairs(pairs: impl IntoIterator<Item = (Point, Point)>) -> Self {
         // Squared distances summed as they are; the square root of each (not
         // `hypot`, several times slower, for coordinates far from overflow) for the
         // ADE and the FDE.
-        let (mut sum, mut sq, mut last) = (0.0, 0.0, 0.0);
-        for (p, t) in predicted.iter().zip(truth) {
+        let (mut n, mut sum, mut sq, mut last) = (0_usize, 0.0, 0.0, 0.0);
+        for (p, t) in pairs {
             let (dx, dy) = (p.x_m - t.x_m, p.y_m - t.y_m);
             let d2 = dx * dx + dy * dy;
             last = d2.sqrt();
             sum += last;
             sq += d2;
+            n += 1;
         }
+        assert!(n > 0, "no positions to score");
+        let n = n as f64;
         Self {
             ade_m: sum / n,
             fde_m: last,

@@ -1,13 +1,21 @@
 //! Detection: once the monitor has settled, a scored prediction's errors feed
 //! every detector slot of its track; the first alarm of each slot is kept, and
 //! that of the handover slot is the monitor's alarm.
+//!
+//! A frame's errors go in together, slot by slot: the slot's detector prepares
+//! the errors of every track scored on the frame at once (the CUSUMs'
+//! log-likelihood ratios, computed many at a time), then each track's detector
+//! of the slot takes its own (independent updates in a row, which the processor
+//! overlaps). Every track's detector of a slot is a clone of the slot's, so the
+//! steps are those of feeding each track's errors one by one, bit for bit, and
+//! they are reported in that order: track by track, slot by slot.
 
-use detector::Detector;
+use detector::Step;
 use predict::Errors;
 
 use super::config::MonitorConfig;
 use super::output::{MonitorStep, Update};
-use super::track::Track;
+use super::tracking::Tracks;
 use scenarios::time::reached;
 
 /// A first alarm: its monitor frame and time.
@@ -19,6 +27,11 @@ pub(super) struct Alarms {
     pub(super) handover: FirstAlarm,
     /// Each slot's, in slot order.
     pub(super) slots: Vec<FirstAlarm>,
+    /// The frame's errors of one metric, its prepared observations, and each
+    /// slot's steps (recycled).
+    values: Vec<f64>,
+    prepared: Vec<f64>,
+    steps: Vec<Vec<Step>>,
 }
 
 impl Alarms {
@@ -27,39 +40,60 @@ impl Alarms {
         Self {
             handover: None,
             slots: vec![None; slots],
+            values: Vec::new(),
+            prepared: Vec::new(),
+            steps: vec![Vec::new(); slots],
         }
     }
 
-    /// Feeds `errors` of `track` to each of its detectors, unless `step`'s frame
-    /// comes before the settling time of `config`; each update goes into `step`,
-    /// and a slot's first alarm is kept (the handover slot's flags `step`).
+    /// Feeds the errors of each `(track index, errors)` of `scored` to the
+    /// detectors of that track of `tracks`, unless `step`'s frame comes before the
+    /// settling time of `config`; each update goes into `step`, and a slot's first
+    /// alarm is kept (the handover slot's flags `step`).
     pub(super) fn feed(
         &mut self,
-        track: &mut Track,
-        errors: Errors,
+        tracks: &mut Tracks,
+        scored: &[(usize, Errors)],
         config: &MonitorConfig,
         step: &mut MonitorStep,
     ) {
         let settled = reached(step.time_s, config.settle_s);
-        if !settled {
+        if !settled || scored.is_empty() {
             return;
         }
+        for (cfg, steps) in config.slots.iter().zip(&mut self.steps) {
+            self.values.clear();
+            self.values
+                .extend(scored.iter().map(|(_, e)| e.get(cfg.metric)));
+            // The prepared observations, kept as steps until their turn.
+            steps.clear();
+            self.prepared.clear();
+            self.prepared.resize(scored.len(), 0.0);
+            cfg.detector.prepare_into(&self.values, &mut self.prepared);
+            steps.extend(self.prepared.iter().map(|&p| Step {
+                statistic: p,
+                alarm: false,
+            }));
+        }
         let at = (step.frame, step.time_s);
-        let live = config.slots.iter().zip(&mut track.detectors).enumerate();
-        for (slot, (cfg, det)) in live {
-            let s = det.update(errors.get(cfg.metric));
-            step.updates.push(Update {
-                agent: track.agent,
-                slot,
-                statistic: s.statistic,
-                alarm: s.alarm,
-            });
-            if s.alarm && self.slots[slot].is_none() {
-                self.slots[slot] = Some(at);
-            }
-            if Some(slot) == config.handover_slot && s.alarm && self.handover.is_none() {
-                self.handover = Some(at);
-                step.handover_alarm = true;
+        step.updates.reserve(scored.len() * config.slots.len());
+        for (k, &(i, _)) in scored.iter().enumerate() {
+            let track = tracks.nth_mut(i);
+            for (slot, det) in track.detectors.iter_mut().enumerate() {
+                let s = det.update_prepared(self.steps[slot][k].statistic);
+                step.updates.push(Update {
+                    agent: track.agent,
+                    slot,
+                    statistic: s.statistic,
+                    alarm: s.alarm,
+                });
+                if s.alarm && self.slots[slot].is_none() {
+                    self.slots[slot] = Some(at);
+                }
+                if Some(slot) == config.handover_slot && s.alarm && self.handover.is_none() {
+                    self.handover = Some(at);
+                    step.handover_alarm = true;
+                }
             }
         }
     }

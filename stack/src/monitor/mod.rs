@@ -22,8 +22,9 @@
 //! the errors are still scored against the unperturbed positions.
 //!
 //! **Steps.** Each frame is tracking (which agents are followed), then per track
-//! scoring (the prediction due now), detection (its errors into the detectors)
-//! and prediction (the next one, scheduled); point buffers are recycled, so a
+//! scoring (the prediction due now) and prediction (the next one, prepared),
+//! then detection (the frame's errors into the detectors, all tracks together)
+//! and the predictions themselves, scheduled; point buffers are recycled, so a
 //! frame allocates nothing in steady state.
 
 mod config;
@@ -37,7 +38,7 @@ mod track;
 mod tracking;
 
 use detector::Detector;
-use predict::{Point, PredictError, Predictor};
+use predict::{Errors, PredictError, Predictor};
 use scenarios::{Scenario, ScoreAgainst};
 use sim::Tracker;
 use sim::frame::{AgentId, Frame};
@@ -60,13 +61,14 @@ pub struct Monitor<'p> {
     alarms: Alarms,
     /// Recycled point buffers, so that a frame allocates nothing in steady state.
     pool: Pool,
-    truth: Vec<Point>,
     /// The tracker between the world and the tracks, unless perception is exact.
     tracker: Option<Tracker>,
     /// Whether predictions are scored against the true positions.
     score_truth: bool,
     /// Indices of the tracks predicted on the current frame, in prediction order.
     predicted: Vec<usize>,
+    /// The tracks scored on the current frame and their errors, in track order.
+    scored: Vec<(usize, Errors)>,
 }
 
 impl<'p> Monitor<'p> {
@@ -80,10 +82,10 @@ impl<'p> Monitor<'p> {
             step: MonitorStep::default(),
             frames_seen: 0,
             pool: Pool::default(),
-            truth: Vec::new(),
             tracker: None,
             score_truth: false,
             predicted: Vec::new(),
+            scored: Vec::new(),
         }
     }
 
@@ -142,16 +144,19 @@ impl<'p> Monitor<'p> {
         self.tracks
             .update(observed, truth, k, &self.config, capacity, &mut self.pool);
         self.predicted.clear();
+        self.scored.clear();
         for (i, track) in self.tracks.iter_mut().enumerate() {
-            let (truth, pool, step) = (&mut self.truth, &mut self.pool, &mut self.step);
-            if let Some(errors) = scoring::score_due(track, scored, truth, pool, step) {
-                self.alarms.feed(track, errors, &self.config, step);
+            let (pool, step) = (&mut self.pool, &mut self.step);
+            if let Some(errors) = scoring::score_due(track, scored, pool, step) {
+                self.scored.push((i, errors));
             }
             let plans = &self.config.perturbations;
             if prediction::prepare(self.predictor, window.0, track, plans, pool, step)? {
                 self.predicted.push(i);
             }
         }
+        self.alarms
+            .feed(&mut self.tracks, &self.scored, &self.config, &mut self.step);
         prediction::predict_prepared(self.predictor, &mut self.step)?;
         let frame = self.step.frame;
         for (&i, p) in self.predicted.iter().zip(&self.step.predictions) {

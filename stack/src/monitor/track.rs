@@ -67,10 +67,8 @@ impl Track {
 
     /// The last `n` positions, oldest first.
     pub(super) fn last(&self, n: usize) -> impl Iterator<Item = Point> + '_ {
-        self.positions
-            .iter()
-            .skip(self.positions.len() - n)
-            .copied()
+        // `range`, not `iter().skip()`: it copies the ring's two halves as slices.
+        self.positions.range(self.positions.len() - n..).copied()
     }
 
     /// The last `n` positions predictions are scored against, oldest first: the
@@ -81,7 +79,7 @@ impl Track {
         } else {
             &self.truth
         };
-        kept.iter().skip(kept.len() - n).copied()
+        kept.range(kept.len() - n..).copied()
     }
 
     pub(super) fn schedule(&mut self, k: u64, predicted: Vec<Point>, horizon: usize) {
