@@ -67,7 +67,9 @@ impl World {
         if reaction_s <= 0.0 {
             return self.vehicles[j].speed_mps;
         }
-        let steps = (reaction_s / self.step_s).round() as usize;
+        // Rounded half up by truncation (the ratio is positive): `round` is a
+        // libm call on every vehicle's every step.
+        let steps = (reaction_s / self.step_s + 0.5) as usize;
         self.vehicles[j].speed_steps_ago(steps)
     }
 

@@ -13,6 +13,8 @@ mod right_of_way;
 mod vehicle;
 mod world;
 
+use std::cell::Cell;
+
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use scenarios::{Deviation, Scenario, Spread};
@@ -33,6 +35,10 @@ const CONFLICT_MARGIN_M: f64 = 0.8;
 pub struct NativeBackend {
     world: Option<World>,
     empty: Frame,
+    /// Where the vehicle after the last one [`TrafficBackend::agent_size`] found
+    /// would be: callers ask for the agents of a frame in its order, which is
+    /// the vehicles' order, so the next answer is usually there.
+    size_hint: Cell<usize>,
 }
 
 impl NativeBackend {
@@ -160,7 +166,13 @@ impl TrafficBackend for NativeBackend {
 
     fn agent_size(&self, id: AgentId) -> Option<Size> {
         let w = self.world.as_ref()?;
-        let v = &w.vehicles[w.index_of(id)?];
+        let hint = self.size_hint.get();
+        let i = match w.vehicles.get(hint) {
+            Some(v) if v.id == id => hint,
+            _ => w.index_of(id)?,
+        };
+        self.size_hint.set(i + 1);
+        let v = &w.vehicles[i];
         Some(Size {
             length_m: v.length_m,
             width_m: v.width_m,

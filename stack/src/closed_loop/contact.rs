@@ -9,10 +9,20 @@ fn corners(a: &AgentState, s: Size) -> [(f64, f64); 4] {
         .map(|(u, v)| (a.x_m + u * c - v * n, a.y_m + u * n + v * c))
 }
 
+/// Half the diagonal of a body of size `s`.
+fn half_diagonal(s: Size) -> f64 {
+    (s.length_m * s.length_m + s.width_m * s.width_m).sqrt() / 2.0
+}
+
 /// Whether the bodies of `a` and `b` overlap.
 pub fn overlaps(a: &AgentState, sa: Size, b: &AgentState, sb: Size) -> bool {
-    let reach = (sa.length_m.hypot(sa.width_m) + sb.length_m.hypot(sb.width_m)) / 2.0;
-    if (a.x_m - b.x_m).hypot(a.y_m - b.y_m) > reach {
+    // Bodies whose circumscribed circles are apart cannot touch: compared in
+    // squared distances (no `hypot`: it was most of a closed loop's measuring),
+    // with a margin far above rounding, so that the exact test below decides
+    // every case near the edge.
+    let reach = half_diagonal(sa) + half_diagonal(sb);
+    let (dx, dy) = (a.x_m - b.x_m, a.y_m - b.y_m);
+    if dx * dx + dy * dy > reach * reach * (1.0 + 1e-9) {
         return false;
     }
     let (ca, cb) = (corners(a, sa), corners(b, sb));
