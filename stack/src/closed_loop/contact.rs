@@ -17,7 +17,8 @@ fn half_diagonal(s: Size) -> f64 {
 /// Whether the bodies of `a` and `b` overlap.
 pub fn overlaps(a: &AgentState, sa: Size, b: &AgentState, sb: Size) -> bool {
     // Bodies whose circumscribed circles are apart cannot touch: compared in
-    // squared distances (no `hypot`: it was most of a closed loop's measuring),
+    // squared distances (no `hypot`: its three calls per agent and step had taken
+    // a tenth of a system-level calibration),
     // with a margin far above rounding, so that the exact test below decides
     // every case near the edge.
     let reach = half_diagonal(sa) + half_diagonal(sb);
