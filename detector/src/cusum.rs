@@ -143,7 +143,7 @@ pub struct Cusum {
 }
 
 /// Observations per block of [`Cusum::run_into`](Detector::run_into): a block's
-/// ratios and statistics (2 KiB each) stay in the L1 cache between the passes.
+/// ratios (2 KiB) stay in the L1 cache between computing and walking them.
 const RUN_BLOCK: usize = 256;
 
 impl Cusum {
@@ -278,7 +278,6 @@ impl WithSimd for Run<'_> {
     fn with_simd<S: Simd>(self, _: S) -> u64 {
         let mut ratios = [0.0; RUN_BLOCK];
         let mut skipped = 0;
-        self.out.reserve(self.xs.len());
         for xs in self.xs.chunks(RUN_BLOCK) {
             let ratios = &mut ratios[..xs.len()];
             self.llr.ratios_into(xs, ratios);

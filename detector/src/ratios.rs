@@ -21,7 +21,7 @@ pub(crate) fn mixture_ratios(g: &LogTerms, f: &LogTerms, xs: &[f64], out: &mut [
 }
 
 /// `log g(x) / f(x)` for one `x`: the arithmetic of [`mixture_ratios`] on one
-/// observation, without its blocks.
+/// observation, without its blocks' buffers.
 pub(crate) fn mixture_ratio(g: &LogTerms, f: &LogTerms, x: f64) -> f64 {
     Arch::new().dispatch(MixtureRatio { g, f, x })
 }
@@ -38,32 +38,11 @@ impl WithSimd for MixtureRatio<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _: S) -> f64 {
-        let (mg, sg) = max_and_sum_at(self.g, self.x);
-        let (mf, sf) = max_and_sum_at(self.f, self.x);
-        let r = (mg - mf) + ln(sg / sf);
-        if self.x.is_finite() { r } else { f64::NAN }
-    }
-}
-
-/// [`max_and_sum`] for one `x`, in the same order of operations.
-#[inline(always)]
-fn max_and_sum_at(terms: &LogTerms, x: f64) -> (f64, f64) {
-    match terms.terms.as_slice() {
-        [] => (f64::NEG_INFINITY, 1.0),
-        [t] => (t.at(x), 1.0),
-        [a, b] => {
-            let (u, v) = (a.at(x), b.at(x));
-            let (hi, lo) = if u > v { (u, v) } else { (v, u) };
-            (hi, 1.0 + exp(lo - hi))
-        }
-        terms => {
-            let m = terms.iter().fold(f64::NEG_INFINITY, |m, t| {
-                let u = t.at(x);
-                if u > m { u } else { m }
-            });
-            let s = terms.iter().fold(0.0, |s, t| s + exp(t.at(x) - m));
-            (m, s)
-        }
+        let x = [self.x];
+        let (mut mg, mut sg, mut mf, mut sf) = ([0.0], [0.0], [0.0], [0.0]);
+        max_and_sum(self.g, &x, &mut mg, &mut sg);
+        max_and_sum(self.f, &x, &mut mf, &mut sf);
+        ratio(mg[0], sg[0], mf[0], sf[0], self.x)
     }
 }
 
@@ -97,9 +76,16 @@ fn block(g: &LogTerms, f: &LogTerms, xs: &[f64], out: &mut [f64]) {
     max_and_sum(g, xs, mg, sg);
     max_and_sum(f, xs, mf, sf);
     for i in 0..n {
-        let r = (mg[i] - mf[i]) + ln(sg[i] / sf[i]);
-        out[i] = if xs[i].is_finite() { r } else { f64::NAN };
+        out[i] = ratio(mg[i], sg[i], mf[i], sf[i], xs[i]);
     }
+}
+
+/// `log g(x) / f(x)` from the log-sum-exp parts of g (`mg`, `sg`) and f at `x`,
+/// NaN for a non-finite `x`.
+#[inline(always)]
+fn ratio(mg: f64, sg: f64, mf: f64, sf: f64, x: f64) -> f64 {
+    let r = (mg - mf) + ln(sg / sf);
+    if x.is_finite() { r } else { f64::NAN }
 }
 
 /// `m[i]`, `s[i]` with `ln p(xs[i]) = m[i] + ln s[i]`: `m` the largest component

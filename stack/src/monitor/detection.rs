@@ -2,15 +2,13 @@
 //! every detector slot of its track; the first alarm of each slot is kept, and
 //! that of the handover slot is the monitor's alarm.
 //!
-//! A frame's errors go in together, slot by slot: the slot's detector prepares
-//! the errors of every track scored on the frame at once (the CUSUMs'
-//! log-likelihood ratios, computed many at a time), then each track's detector
-//! of the slot takes its own (independent updates in a row, which the processor
-//! overlaps). Every track's detector of a slot is a clone of the slot's, so the
-//! steps are those of feeding each track's errors one by one, bit for bit, and
-//! they are reported in that order: track by track, slot by slot.
+//! A frame's errors go in together: each slot's detector first prepares the
+//! errors of every track scored on the frame at once (the CUSUMs' log-likelihood
+//! ratios, computed many at a time), then the tracks' detectors take theirs,
+//! track by track, slot by slot. Every track's detector of a slot is a clone of
+//! the slot's, so the steps are those of feeding each track's errors one by one,
+//! bit for bit, in the same order.
 
-use detector::Step;
 use predict::Errors;
 
 use super::config::MonitorConfig;
@@ -27,11 +25,10 @@ pub(super) struct Alarms {
     pub(super) handover: FirstAlarm,
     /// Each slot's, in slot order.
     pub(super) slots: Vec<FirstAlarm>,
-    /// The frame's errors of one metric, its prepared observations, and each
-    /// slot's steps (recycled).
+    /// The frame's errors of one metric, and each slot's prepared observations
+    /// of them (recycled).
     values: Vec<f64>,
-    prepared: Vec<f64>,
-    steps: Vec<Vec<Step>>,
+    prepared: Vec<Vec<f64>>,
 }
 
 impl Alarms {
@@ -41,8 +38,7 @@ impl Alarms {
             handover: None,
             slots: vec![None; slots],
             values: Vec::new(),
-            prepared: Vec::new(),
-            steps: vec![Vec::new(); slots],
+            prepared: vec![Vec::new(); slots],
         }
     }
 
@@ -61,26 +57,20 @@ impl Alarms {
         if !settled || scored.is_empty() {
             return;
         }
-        for (cfg, steps) in config.slots.iter().zip(&mut self.steps) {
+        for (cfg, prepared) in config.slots.iter().zip(&mut self.prepared) {
             self.values.clear();
             self.values
                 .extend(scored.iter().map(|(_, e)| e.get(cfg.metric)));
-            // The prepared observations, kept as steps until their turn.
-            steps.clear();
-            self.prepared.clear();
-            self.prepared.resize(scored.len(), 0.0);
-            cfg.detector.prepare_into(&self.values, &mut self.prepared);
-            steps.extend(self.prepared.iter().map(|&p| Step {
-                statistic: p,
-                alarm: false,
-            }));
+            prepared.clear();
+            prepared.resize(scored.len(), 0.0);
+            cfg.detector.prepare_into(&self.values, prepared);
         }
         let at = (step.frame, step.time_s);
         step.updates.reserve(scored.len() * config.slots.len());
         for (k, &(i, _)) in scored.iter().enumerate() {
             let track = tracks.nth_mut(i);
             for (slot, det) in track.detectors.iter_mut().enumerate() {
-                let s = det.update_prepared(self.steps[slot][k].statistic);
+                let s = det.update_prepared(self.prepared[slot][k]);
                 step.updates.push(Update {
                     agent: track.agent,
                     slot,
