@@ -2,8 +2,10 @@
 """oodwatch's Python package against River, side by side in one process.
 
 Times `oodwatch.Detector(kind).run(array)` for CUSUM Single and Mix against River's
-`PageHinkley.update` sample by sample, on the same 200,000 N(0.5, 0.2²) samples;
-the fastest of five passes counts. Prints one line per detector.
+`PageHinkley.update` sample by sample, on the same 200,000 N(0.5, 0.2²) samples.
+The two are timed in turns, five rounds of one River pass and five passes of each
+of ours, so that both see the machine in the same states; the fastest pass of
+each counts. Prints one line per detector.
 
 Usage: .venv/bin/python scripts/bench_python.py   (after scripts/setup-python-package.sh
 and `pip install -r python/bench-requirements.txt`)
@@ -16,17 +18,15 @@ from river import drift
 
 import oodwatch
 
-PASSES = 5
+ROUNDS = 5
+OURS_PER_ROUND = 5
 N = 200_000
 
 
-def best_ns_per_sample(run):
-    best = float("inf")
-    for _ in range(PASSES):
-        started = time.perf_counter()
-        run()
-        best = min(best, time.perf_counter() - started)
-    return best * 1e9 / N
+def seconds(run):
+    started = time.perf_counter()
+    run()
+    return time.perf_counter() - started
 
 
 def main():
@@ -41,14 +41,24 @@ def main():
             d.update(v)
             _ = d.drift_detected
 
-    river_ns = best_ns_per_sample(page_hinkley)
-    for kind in ("single", "mix"):
-        ours = best_ns_per_sample(
-            lambda: oodwatch.Detector(kind, pre=f, post=g, threshold=1e300).run(x)
-        )
+    kinds = ("single", "mix")
+    ours = {
+        kind: (lambda kind=kind: oodwatch.Detector(kind, pre=f, post=g, threshold=1e300).run(x))
+        for kind in kinds
+    }
+    river_best = float("inf")
+    ours_best = dict.fromkeys(kinds, float("inf"))
+    for _ in range(ROUNDS):
+        river_best = min(river_best, seconds(page_hinkley))
+        for kind in kinds:
+            for _ in range(OURS_PER_ROUND):
+                ours_best[kind] = min(ours_best[kind], seconds(ours[kind]))
+    river_ns = river_best * 1e9 / N
+    for kind in kinds:
+        ns = ours_best[kind] * 1e9 / N
         print(
-            f"{kind:<6} Detector.run {ours:6.2f} ns/sample, River PageHinkley.update "
-            f"{river_ns:6.0f} ns/sample: {river_ns / ours:5.0f}x"
+            f"{kind:<6} Detector.run {ns:6.2f} ns/sample, River PageHinkley.update "
+            f"{river_ns:6.0f} ns/sample: {river_ns / ns:5.0f}x"
         )
 
 
