@@ -41,6 +41,8 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
         "mix,robust,chisquare",
         "--metric",
         "fde",
+        "--fusion",
+        "sum",
     ]);
     args.extend(FAST);
     let out = ok(&oodwatch(&args));
@@ -67,8 +69,9 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
-    assert_eq!(results["schema_version"], 5);
+    assert_eq!(results["schema_version"], 6);
     assert_eq!(results["settings"]["metric"], "fde");
+    assert_eq!(results["settings"]["fusion"], "sum");
     assert_eq!(results["metric"], "fde");
     assert_eq!(results["predictor"], "ridge");
     assert_eq!(results["outcomes"].as_array().unwrap().len(), 3);
@@ -106,6 +109,10 @@ fn run_refuses_bad_stacks_with_one_line() {
         (
             vec!["run", "straight-id", "--out", out, "--metric", "mse"],
             "invalid value 'mse' for '--metric",
+        ),
+        (
+            vec!["run", "straight-id", "--out", out, "--fusion", "mean"],
+            "invalid value 'mean' for '--fusion",
         ),
         (
             vec!["run", "straight-id", "--out", out, "--score-frames", "0"],
@@ -340,6 +347,10 @@ fn bad_batch_files_name_the_file_and_the_field() {
         (
             "[batch]\nscenarios = [\"straight-id\"]\nseeds = [1]\ncolour = 3\n",
             "unknown field",
+        ),
+        (
+            "[batch]\nscenarios = [\"straight-id\"]\nseeds = [1]\nfusion = \"mean\"\n",
+            "unknown variant `mean`, expected `max` or `sum`",
         ),
         (
             "[batch]\nscenarios = [\"nowhere\"]\nseeds = [1]\n",

@@ -60,6 +60,7 @@ fn pipeline(backend: BackendKind, scenario: &str) {
         perturbation_search: Search::Gradient { steps: 4 },
         settle_s: 10.0,
         score_frames: None,
+        fusion: stack::monitor::Fusion::Max,
     };
     let mut make = || bridge::backend(backend).map(|b| b as Box<dyn TrafficBackend>);
     let mut recorder = MemoryRecorder::default();

@@ -368,8 +368,16 @@ impl RerunRecorder {
             let Some(slot) = info.slots.get(u.slot) else {
                 continue;
             };
-            let path = paths::statistic(slot.detector.name(), u.agent);
-            let name = format!("{} W_t, agent {}", slot.detector, u.agent);
+            let (path, name) = match u.agent {
+                Some(agent) => (
+                    paths::statistic(slot.detector.name(), agent),
+                    format!("{} W_t, agent {agent}", slot.detector),
+                ),
+                None => (
+                    paths::scene_statistic(slot.detector.name()),
+                    format!("{} W_t, scene", slot.detector),
+                ),
+            };
             self.name_series(&path, || SeriesLines::new().with_names([name]));
             self.scalar(&path, u.statistic);
             thresholds_due[u.slot] = true;

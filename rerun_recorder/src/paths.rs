@@ -51,6 +51,12 @@ pub fn statistic(detector: &str, agent: AgentId) -> String {
     format!("detectors/{detector}/agent_{agent}")
 }
 
+/// The statistic of one detector of the scene (every watched agent's errors
+/// fused, `--fusion sum`).
+pub fn scene_statistic(detector: &str) -> String {
+    format!("detectors/{detector}/scene")
+}
+
 /// The threshold of one detector, at each frame the detector updates.
 pub fn threshold(detector: &str) -> String {
     format!("detectors/{detector}/threshold")

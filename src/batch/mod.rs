@@ -400,7 +400,8 @@ fn run_and_write(
         prepared.experiment.perturbation_limits,
         prepared.experiment.settle_s,
     )
-    .with_score_frames(prepared.experiment.score_frames);
+    .with_score_frames(prepared.experiment.score_frames)
+    .with_fusion(prepared.experiment.fusion);
     let dir = run_dir(out, spec, names, k);
     let destination = record
         .then(|| crate::recording::file(dir.join(RECORDING)))

@@ -10,6 +10,7 @@ use predict::Metric;
 
 use super::predictor_arg::PredictorArg;
 use sim::BackendKind;
+use stack::monitor::Fusion;
 use stack::{RunConfig, RunOptions};
 
 /// The defaults of a run, from the stack (stated there once).
@@ -86,6 +87,12 @@ pub struct StackArgs {
     /// (at most the scenario's future_frames; default: all of them).
     #[arg(long, value_name = "K")]
     pub score_frames: Option<usize>,
+    /// How the watched agents' error streams make the handover decision: each
+    /// agent's own detectors, the first alarm of any handing over (max), or one
+    /// detector of the scene on the sum of the agents' log-likelihood ratios (sum);
+    /// both calibrated at system level.
+    #[arg(long, value_name = "RULE", default_value_t = DEFAULTS.fusion)]
+    pub fusion: Fusion,
 }
 
 impl StackArgs {
@@ -115,6 +122,7 @@ impl StackArgs {
             calibration_hours: self.calibration_hours,
             validation_hours: self.validation_hours,
             score_frames: self.score_frames,
+            fusion: self.fusion,
         };
         Ok(RunConfig::new(options)?)
     }

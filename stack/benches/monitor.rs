@@ -64,6 +64,7 @@ fn config(slots: Vec<DetectorSlot>) -> MonitorConfig {
         perturbations: Vec::new(),
         settle_s: 0.0,
         score_frames: None,
+        fusion: stack::monitor::Fusion::Max,
     }
 }
 

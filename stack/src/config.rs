@@ -14,6 +14,8 @@ use predict::{Metric, PredictorKind};
 use serde::{Deserialize, Serialize};
 use sim::BackendKind;
 
+use crate::monitor::Fusion;
+
 /// Which predictor a run watches: constant velocity, or a model of the named kind
 /// loaded from a file (`oodwatch train` writes ridge and GRU model files, `oodwatch
 /// export` their ONNX form; any ONNX model in the convention of
@@ -192,6 +194,10 @@ pub struct RunOptions {
     /// predicted frames, as soon as their truth has arrived (`None`: all `L_O`
     /// frames, a lag of `L_O`). At most the scenario's `future_frames`.
     pub score_frames: Option<usize>,
+    /// How the watched agents' error streams make the handover decision: each
+    /// agent's own detectors, first alarm of any (`max`), or one detector of the
+    /// scene on the sum of the agents' log-likelihood ratios (`sum`).
+    pub fusion: Fusion,
 }
 
 impl RunOptions {
@@ -226,6 +232,7 @@ impl Default for RunOptions {
             calibration_hours: 100.0,
             validation_hours: 25.0,
             score_frames: None,
+            fusion: Fusion::Max,
         }
     }
 }

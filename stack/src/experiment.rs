@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::calibration::Calibration;
 use crate::closed_loop::{Handover, LoopConfig, LoopError, Outcome, before_onset, closed_loop};
-use crate::monitor::{Monitor, MonitorConfig, MonitorStep, PerturbationPlan, Watch};
+use crate::monitor::{Fusion, Monitor, MonitorConfig, MonitorStep, PerturbationPlan, Watch};
 use crate::record::{NullRecorder, Recorder};
 use sim::BackendKind;
 use sim::backend::{BackendError, TrafficBackend};
@@ -34,6 +34,8 @@ pub struct ExperimentConfig {
     /// Partial-horizon scoring: the predicted frames scored (see
     /// [`MonitorConfig::score_frames`]); `None` for the whole horizon.
     pub score_frames: Option<usize>,
+    /// How the watched agents' error streams make the handover decision.
+    pub fusion: Fusion,
 }
 
 /// Neighbours this close to the ego are predicted for its planner.
@@ -58,6 +60,7 @@ impl ExperimentConfig {
             perturbation_search: Search::Gradient { steps: 8 },
             settle_s,
             score_frames: None,
+            fusion: Fusion::Max,
         }
     }
 
@@ -69,6 +72,12 @@ impl ExperimentConfig {
             score_frames,
             ..self
         }
+    }
+
+    /// The same settings with the watched agents' streams fused by `fusion`.
+    #[must_use]
+    pub fn with_fusion(self, fusion: Fusion) -> Self {
+        Self { fusion, ..self }
     }
 }
 
@@ -205,7 +214,11 @@ impl Recorder for StreamRecorder<'_> {
         for s in &step.scores {
             // Before the monitor settles the detectors sit at their reset value.
             let mut statistics = vec![0.0; self.slots];
-            for u in step.updates.iter().filter(|u| u.agent == s.agent) {
+            for u in step
+                .updates
+                .iter()
+                .filter(|u| u.agent.is_none_or(|a| a == s.agent))
+            {
                 statistics[u.slot] = u.statistic;
             }
             self.rows.push(StreamRow {
@@ -262,6 +275,7 @@ pub fn run_experiment(
         perturbations: perturbation_plans(scenario, config, metric),
         settle_s: config.settle_s,
         score_frames: config.score_frames,
+        fusion: config.fusion,
     };
     let frame_step_s = scenario.sampling().frame_step_s;
     // The monitored run, recorded, then the two comparison runs.

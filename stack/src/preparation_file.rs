@@ -242,7 +242,8 @@ impl PreparationFile {
                 limits,
                 settle_s(scenario),
             )
-            .with_score_frames(o.score_frames),
+            .with_score_frames(o.score_frames)
+            .with_fusion(o.fusion),
             backend: backend_for(scenario, o.backend)?,
             config: config.clone(),
         })

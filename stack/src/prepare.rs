@@ -423,7 +423,8 @@ impl Plan {
             .with_context(|| format!("measuring plausible kinematics on `{}`", refs.id.name()))?;
         let experiment =
             ExperimentConfig::standard(o.handover, o.loop_config(), limits, settle_s(scenario))
-                .with_score_frames(o.score_frames);
+                .with_score_frames(o.score_frames)
+                .with_fusion(o.fusion);
         let runs = match o.calibration_runs {
             1 => "1 run".to_owned(),
             n => format!("{n} runs"),

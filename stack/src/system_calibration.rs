@@ -289,6 +289,7 @@ pub fn calibrate_system(
         predict_radius_m: runs.experiment.predict_radius_m,
         slots,
         score_frames: runs.experiment.score_frames,
+        fusion: runs.experiment.fusion,
         ..MonitorConfig::scoring(
             Watch::from(reference.monitor()),
             crate::sources::settle_s(reference),

@@ -452,6 +452,7 @@ fn experiment_config() -> ExperimentConfig {
         perturbation_search: Search::Gradient { steps: 4 },
         settle_s: 10.0,
         score_frames: None,
+        fusion: stack::monitor::Fusion::Max,
     }
 }
 

@@ -65,6 +65,7 @@ fn the_monitor_never_reads_a_future_frame() {
         perturbations: Vec::new(),
         settle_s: 0.0,
         score_frames: None,
+        fusion: stack::monitor::Fusion::Max,
     };
     let run = |fs: &[Frame]| -> Vec<stack::monitor::MonitorStep> {
         let mut m = Monitor::new(&cv, config.clone());
@@ -85,6 +86,74 @@ fn the_monitor_never_reads_a_future_frame() {
             .all(|(k, m)| k == m + l_o)
     );
     assert!(a.iter().any(|st| !st.scores.is_empty()));
+}
+
+#[test]
+fn a_scene_detector_takes_the_sum_of_every_scored_agents_ratios() {
+    use detector::{AnyDetector, Detector, Gaussian, Gmm};
+    use stack::monitor::{DetectorSlot, Fusion};
+
+    let frames = frames("straight-id", 1);
+    let s = scenario("straight-id");
+    let cv =
+        ConstantVelocity::new(s.sampling().history_frames, s.sampling().future_frames).unwrap();
+    let f = Gmm::single(Gaussian::new(0.05, 0.05).unwrap());
+    let g = f.shifted(0.3).unwrap();
+    let build = |kind| AnyDetector::build(kind, &f, &g, &DetectorOptions::default(), 1e9).unwrap();
+    let slots: Vec<DetectorSlot> = [DetectorKind::Single, DetectorKind::ZScore]
+        .into_iter()
+        .map(|kind| DetectorSlot {
+            metric: Metric::Ade,
+            detector: build(kind),
+        })
+        .collect();
+    let run = |fusion| -> Vec<stack::monitor::MonitorStep> {
+        let config = MonitorConfig {
+            slots: slots.clone(),
+            handover_slot: Some(0),
+            fusion,
+            ..MonitorConfig::scoring(Watch::Neighbours { radius_m: 60.0 }, 0.0)
+        };
+        let mut m = Monitor::new(&cv, config);
+        frames
+            .iter()
+            .map(|f| m.observe(f).unwrap().clone())
+            .collect()
+    };
+    let (per_agent, scene) = (run(Fusion::Max), run(Fusion::Sum));
+    let (mut walk, mut zscore) = (0.0_f64, build(DetectorKind::ZScore));
+    let single = build(DetectorKind::Single);
+    let mut frames_with_several = 0;
+    for (max, sum) in per_agent.iter().zip(&scene) {
+        assert_eq!(max.scores, sum.scores, "fusion changes detection only");
+        assert_eq!(max.updates.len(), 2 * max.scores.len());
+        assert!(max.updates.iter().all(|u| u.agent.is_some()));
+        if sum.scores.is_empty() {
+            assert!(sum.updates.is_empty());
+            continue;
+        }
+        frames_with_several += usize::from(sum.scores.len() > 1);
+        let errors: Vec<f64> = sum.scores.iter().map(|s| s.errors.ade_m).collect();
+        let mut ratios = vec![0.0; errors.len()];
+        single.prepare_into(&errors, &mut ratios);
+        walk = (walk + ratios.iter().sum::<f64>()).max(0.0);
+        for &e in &errors {
+            zscore.update(e);
+        }
+        assert_eq!(sum.updates.len(), 2, "one update per slot");
+        assert!(sum.updates.iter().all(|u| u.agent.is_none()));
+        let (w, z) = (sum.updates[0].statistic, sum.updates[1].statistic);
+        assert!((w - walk).abs() <= 1e-9 * walk.max(1.0), "{w} vs {walk}");
+        assert_eq!(z.to_bits(), zscore.statistic().to_bits());
+    }
+    assert!(frames_with_several > 10, "{frames_with_several}");
+    // The walk left zero at some point, so the comparison was not of zeros only.
+    assert!(
+        scene
+            .iter()
+            .flat_map(|st| &st.updates)
+            .any(|u| u.slot == 0 && u.statistic > 0.0)
+    );
 }
 
 #[test]
@@ -209,6 +278,7 @@ fn experiment_config() -> ExperimentConfig {
         perturbation_search: Search::Gradient { steps: 4 },
         settle_s: 10.0,
         score_frames: None,
+        fusion: stack::monitor::Fusion::Max,
     }
 }
 

@@ -4,6 +4,7 @@
 use predict::PerturbOptions;
 use sim::frame::AgentId;
 
+use super::fusion::Fusion;
 use super::slot::DetectorSlot;
 
 /// Which agents have their errors scored and watched.
@@ -69,6 +70,8 @@ pub struct MonitorConfig {
     /// has arrived (partial-horizon scoring: a shorter scoring lag, errors over a
     /// shorter horizon); `None` scores the whole horizon `L_O`.
     pub score_frames: Option<usize>,
+    /// How the watched agents' error streams make one decision.
+    pub fusion: Fusion,
 }
 
 impl MonitorConfig {
@@ -83,6 +86,7 @@ impl MonitorConfig {
             perturbations: Vec::new(),
             settle_s,
             score_frames: None,
+            fusion: Fusion::Max,
         }
     }
 

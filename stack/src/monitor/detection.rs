@@ -1,17 +1,23 @@
 //! Detection: once the monitor has settled, a scored prediction's errors feed
-//! every detector slot of its track; the first alarm of each slot is kept, and
-//! that of the handover slot is the monitor's alarm.
+//! every detector slot of its track, or, with [`Fusion::Sum`], each slot's one
+//! detector of the scene; the first alarm of each slot is kept, and that of the
+//! handover slot is the monitor's alarm.
 //!
 //! A frame's errors go in together: each slot's detector first prepares the
 //! errors of every track scored on the frame at once (the CUSUMs' log-likelihood
 //! ratios, computed many at a time), then the tracks' detectors take theirs,
 //! track by track, slot by slot. Every track's detector of a slot is a clone of
 //! the slot's, so the steps are those of feeding each track's errors one by one,
-//! bit for bit, in the same order.
+//! bit for bit, in the same order. The scene's CUSUM takes the sum of the
+//! frame's ratios in track order (NaN ones left out; none at all, a skipped step),
+//! the scene's Z-score and Chi-square the frame's errors one by one in track order.
 
 use predict::Errors;
 
+use detector::{AnyDetector, Detector};
+
 use super::config::MonitorConfig;
+use super::fusion::Fusion;
 use super::output::{MonitorStep, Update};
 use super::tracking::Tracks;
 use scenarios::time::reached;
@@ -29,16 +35,46 @@ pub(super) struct Alarms {
     /// of them (recycled).
     values: Vec<f64>,
     prepared: Vec<Vec<f64>>,
+    /// With [`Fusion::Sum`], each slot's detector of the scene.
+    scene: Vec<AnyDetector>,
 }
 
 impl Alarms {
-    /// No alarm yet on any of `slots` slots.
-    pub(super) fn new(slots: usize) -> Self {
+    /// No alarm yet on any slot of `config`.
+    pub(super) fn new(config: &MonitorConfig) -> Self {
+        let slots = config.slots.len();
+        let scene = match config.fusion {
+            Fusion::Max => Vec::new(),
+            Fusion::Sum => config.slots.iter().map(|s| s.detector.clone()).collect(),
+        };
         Self {
             handover: None,
             slots: vec![None; slots],
             values: Vec::new(),
             prepared: vec![Vec::new(); slots],
+            scene,
+        }
+    }
+
+    /// Keeps `alarm` on `slot` at `at` if it is the slot's first (and, on the
+    /// handover slot, the monitor's, flagged on `step`).
+    fn note(
+        &mut self,
+        slot: usize,
+        alarm: bool,
+        at: (u64, f64),
+        config: &MonitorConfig,
+        step: &mut MonitorStep,
+    ) {
+        if !alarm {
+            return;
+        }
+        if self.slots[slot].is_none() {
+            self.slots[slot] = Some(at);
+        }
+        if Some(slot) == config.handover_slot && self.handover.is_none() {
+            self.handover = Some(at);
+            step.handover_alarm = true;
         }
     }
 
@@ -66,25 +102,59 @@ impl Alarms {
             cfg.detector.prepare_into(&self.values, prepared);
         }
         let at = (step.frame, step.time_s);
+        if config.fusion == Fusion::Sum {
+            self.feed_scene(at, config, step);
+            return;
+        }
         step.updates.reserve(scored.len() * config.slots.len());
         for (k, &(i, _)) in scored.iter().enumerate() {
             let track = tracks.nth_mut(i);
+            let agent = Some(track.agent);
             for (slot, det) in track.detectors.iter_mut().enumerate() {
                 let s = det.update_prepared(self.prepared[slot][k]);
                 step.updates.push(Update {
-                    agent: track.agent,
+                    agent,
                     slot,
                     statistic: s.statistic,
                     alarm: s.alarm,
                 });
-                if s.alarm && self.slots[slot].is_none() {
-                    self.slots[slot] = Some(at);
-                }
-                if Some(slot) == config.handover_slot && s.alarm && self.handover.is_none() {
-                    self.handover = Some(at);
-                    step.handover_alarm = true;
-                }
+                self.note(slot, s.alarm, at, config, step);
             }
+        }
+    }
+
+    /// [`Fusion::Sum`]: each slot's scene detector takes the frame's prepared
+    /// observations (a CUSUM their sum, the others one by one), one update per
+    /// slot into `step`.
+    fn feed_scene(&mut self, at: (u64, f64), config: &MonitorConfig, step: &mut MonitorStep) {
+        for slot in 0..self.scene.len() {
+            let (det, prepared) = (&mut self.scene[slot], &self.prepared[slot]);
+            let (statistic, alarm) = match det {
+                AnyDetector::Cusum(_) => {
+                    let mut kept = prepared.iter().filter(|r| !r.is_nan()).peekable();
+                    let sum = if kept.peek().is_some() {
+                        kept.sum()
+                    } else {
+                        f64::NAN
+                    };
+                    let s = det.update_prepared(sum);
+                    (s.statistic, s.alarm)
+                }
+                AnyDetector::ZScore(_) | AnyDetector::ChiSquare(_) => {
+                    let mut alarm = false;
+                    for &x in prepared {
+                        alarm |= det.update_prepared(x).alarm;
+                    }
+                    (det.statistic(), alarm)
+                }
+            };
+            step.updates.push(Update {
+                agent: None,
+                slot,
+                statistic,
+                alarm,
+            });
+            self.note(slot, alarm, at, config, step);
         }
     }
 }

@@ -23,12 +23,14 @@
 //!
 //! **Steps.** Each frame is tracking (which agents are followed), then per track
 //! scoring (the prediction due now) and prediction (the next one, prepared),
-//! then detection (the frame's errors into the detectors, all tracks together)
+//! then detection (the frame's errors into the detectors, all tracks together:
+//! each track's own, or with [`Fusion::Sum`] each slot's one detector of the scene)
 //! and the predictions themselves, scheduled; point buffers are recycled, so a
 //! frame allocates nothing in steady state.
 
 mod config;
 mod detection;
+mod fusion;
 mod output;
 mod pool;
 mod prediction;
@@ -44,6 +46,7 @@ use sim::Tracker;
 use sim::frame::{AgentId, Frame};
 
 pub use config::{MonitorConfig, PerturbationPlan, Watch};
+pub use fusion::{Fusion, UnknownFusion};
 pub use output::{AgentPrediction, MonitorStep, Score, Update};
 pub use slot::DetectorSlot;
 
@@ -76,7 +79,7 @@ impl<'p> Monitor<'p> {
     pub fn new(predictor: &'p dyn Predictor, config: MonitorConfig) -> Self {
         Self {
             predictor,
-            alarms: Alarms::new(config.slots.len()),
+            alarms: Alarms::new(&config),
             config,
             tracks: Tracks::default(),
             step: MonitorStep::default(),
@@ -117,7 +120,9 @@ impl<'p> Monitor<'p> {
         &self.alarms.slots
     }
 
-    /// The current statistic of every slot for `agent`, if it is tracked.
+    /// The current statistic of every slot of `agent`'s own detectors, if it is
+    /// tracked (with [`Fusion::Sum`] they stay at their reset value: the scene's
+    /// detectors take the errors, and report in [`MonitorStep::updates`]).
     pub fn statistics(&self, agent: AgentId) -> Option<Vec<f64>> {
         self.tracks
             .get(agent)

@@ -33,8 +33,9 @@ pub struct Score {
 /// One detector update this frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Update {
-    /// The agent.
-    pub agent: AgentId,
+    /// The agent whose detector it is; `None` for the scene's detector, which
+    /// takes every watched agent's errors ([`Fusion::Sum`](super::Fusion::Sum)).
+    pub agent: Option<AgentId>,
     /// Index of the detector slot.
     pub slot: usize,
     /// The statistic after the update.
