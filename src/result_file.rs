@@ -20,8 +20,9 @@ use stack::{RunConfig, RunOptions};
 /// per-stream threshold and its system calibration; 4: a batch's runs name their
 /// group's calibration file, `calibration_file`, instead of repeating it, and
 /// record the swept `parameters`; 5: outcomes record `time_below_severe_ttc_s`
-/// and `min_pet_s`, settings `score_frames`; 6: settings `fusion`).
-pub const SCHEMA_VERSION: u32 = 6;
+/// and `min_pet_s`, settings `score_frames`; 6: settings `fusion`; 7: outcomes
+/// record `box_entry_s`).
+pub const SCHEMA_VERSION: u32 = 7;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";

@@ -69,7 +69,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
-    assert_eq!(results["schema_version"], 6);
+    assert_eq!(results["schema_version"], 7);
     assert_eq!(results["settings"]["metric"], "fde");
     assert_eq!(results["settings"]["fusion"], "sum");
     assert_eq!(results["metric"], "fde");
@@ -220,6 +220,9 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     let md = std::fs::read_to_string(reference.join("summary.md")).unwrap();
     let (_, paired) = md.split_once("Paired outcomes").expect("a paired table");
     let (paired, conflicts) = paired.split_once("Conflicts").expect("a conflict table");
+    let (conflicts, timing) = conflicts
+        .split_once("Hazard timing")
+        .expect("a hazard-timing table");
     fn group_rows(table: &str) -> Vec<&str> {
         table
             .lines()
@@ -244,6 +247,20 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     assert!(
         rows.iter()
             .any(|r| r.starts_with("| intersection-ood") && !r.ends_with("| – |")),
+        "{md}"
+    );
+    // Hazard timing: the ego's entry into the box after the onset, at the
+    // intersection only.
+    let rows = group_rows(timing);
+    assert_eq!(rows.len(), 2, "{md}");
+    assert!(
+        rows.iter()
+            .any(|r| r.starts_with("| straight-perturbed") && r.ends_with("| 8 | 0 | – | – | – |")),
+        "{md}"
+    );
+    assert!(
+        rows.iter()
+            .any(|r| r.starts_with("| intersection-ood") && !r.contains("| 8 | 0 |")),
         "{md}"
     );
 

@@ -115,19 +115,31 @@ fn vehicles_really_turn_left_and_right() {
 }
 
 #[test]
-fn the_ego_of_highway_to_intersection_enters_near_the_declared_onset() {
+fn highway_to_intersection_crosses_without_collisions_and_its_onset_comes_after_listening_starts() {
     let s = builtin("highway-to-intersection").unwrap().load().unwrap();
     let mut world = NativeBackend::from_scenario(&s).unwrap();
     assert_no_collisions(&mut world, s.steps(), &[]);
-    let entered = world
-        .stats()
-        .ego_entered_intersection_s
-        .expect("the ego reaches the intersection");
-    let onset = s.ood_onset_s().unwrap();
     assert!(
-        (entered - onset).abs() < 3.0,
-        "entered at {entered} s, onset declared at {onset} s"
+        world.stats().ego_entered_intersection_s.is_some(),
+        "the ego reaches the intersection"
     );
+    // The derived onset: 20 s or more after the detectors start listening (10 s),
+    // and before the ego itself enters the junction.
+    assert_eq!(s.ood_onset(), Some(scenarios::OodOnset::Junction));
+    for seed in [1, 2, 3, s.seed()] {
+        let s = s.clone().with_seed(seed);
+        let mut world = NativeBackend::from_scenario(&s).unwrap();
+        let summary = sim::run(&mut world, &s, |_, _, _| {
+            Ok::<(), std::convert::Infallible>(())
+        })
+        .unwrap();
+        let onset = summary.ood_onset_s.expect("the junction is reached");
+        let entered = world.stats().ego_entered_intersection_s.unwrap_or(f64::MAX);
+        assert!(
+            (30.0..entered).contains(&onset),
+            "seed {seed}: onset {onset} s, ego in at {entered} s"
+        );
+    }
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! values of the swept parameters, the handover's alarm and verdict, exposure
 //! and, closed loop, the outcomes per policy.
 
+use stack::closed_loop::Handover;
+
 use super::record::{RunRecord, cell};
 
 /// One finished run.
@@ -24,6 +26,10 @@ pub(super) struct Row {
     pub(super) outcomes: Option<[(u64, u64); 3]>,
     /// The conflict measures of the same three runs.
     pub(super) severity: Option<[Severity; 3]>,
+    /// In the run without a handover, the ego's entry into the intersection box
+    /// minus the onset: how long a timely alarm has before the hazard (none on a
+    /// road without a box, or when the run reached no onset or no box).
+    pub(super) hazard_lead_s: Option<f64>,
 }
 
 /// How close one closed-loop run came to a collision.
@@ -75,6 +81,11 @@ impl Row {
                 (m.alarm_s, m.alarm_minus_onset_s, m.false_handover)
             })
         };
+        let hazard_lead_s = v
+            .outcomes
+            .iter()
+            .find(|o| o.handover == Handover::Never)
+            .and_then(|o| Some(o.box_entry_s? - o.onset_s?));
         Row {
             scenario: v.scenario.clone(),
             predictor: v.predictor_label.clone(),
@@ -89,6 +100,7 @@ impl Row {
             false_handover,
             outcomes: (!v.open_loop).then(|| [outcome(0), outcome(1), outcome(2)]),
             severity: (!v.open_loop).then(|| [severity(0), severity(1), severity(2)]),
+            hazard_lead_s,
         }
     }
 }

@@ -16,7 +16,7 @@ use super::record::{RunRecord, cell, optional_cell};
 pub const RUNS_CSV: &str = "runs.csv";
 
 /// The outcome columns of each policy.
-const POLICY_COLUMNS: [&str; 8] = [
+const POLICY_COLUMNS: [&str; 9] = [
     "alarm_s",
     "false_handover",
     "human_from_s",
@@ -25,9 +25,10 @@ const POLICY_COLUMNS: [&str; 8] = [
     "min_ttc_s",
     "time_below_severe_ttc_s",
     "min_pet_s",
+    "box_entry_s",
 ];
 
-fn policy_cells(o: Option<&Outcome>) -> [String; 8] {
+fn policy_cells(o: Option<&Outcome>) -> [String; 9] {
     match o {
         None => Default::default(),
         Some(o) => [
@@ -39,6 +40,7 @@ fn policy_cells(o: Option<&Outcome>) -> [String; 8] {
             optional_cell(o.min_ttc_s),
             format!("{}", o.time_below_severe_ttc_s),
             optional_cell(o.min_pet_s),
+            optional_cell(o.box_entry_s),
         ],
     }
 }
@@ -143,6 +145,7 @@ mod tests {
             min_ttc_s: Some(2.5),
             time_below_severe_ttc_s: 0.3,
             min_pet_s: None,
+            box_entry_s: None,
             hard_brakes: 1,
             max_decel_mps2: 3.0,
             alarm_s: (handover != Handover::Never).then_some(41.0),
@@ -199,7 +202,7 @@ mod tests {
         assert_eq!(
             lines[1],
             "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,,\
-             41,false,43.5,0,1,2.5,0.3,,,false,,1,1,2.5,0.3,,41,false,43.5,0,1,2.5,0.3,"
+             41,false,43.5,0,1,2.5,0.3,,,,false,,1,1,2.5,0.3,,,41,false,43.5,0,1,2.5,0.3,,"
         );
         assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
     }

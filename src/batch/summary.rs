@@ -271,6 +271,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
     }
     md.push_str(&paired_table(parameters, &groups));
     md.push_str(&severity_table(parameters, &groups));
+    md.push_str(&super::timing_table::timing_table(parameters, &groups));
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;
     let runs_path = out.join(super::runs_table::RUNS_CSV);
@@ -303,6 +304,7 @@ mod tests {
             listen_from_s: 10.0,
             outcomes,
             severity: outcomes.map(|_| [Severity::default(); 3]),
+            hazard_lead_s: None,
         }
     }
 

@@ -77,6 +77,11 @@ impl Encroachments {
             .extend(others.filter(|a| inside(a)).map(|a| Sample::of(time_s, a)));
     }
 
+    /// When the ego was first inside the box (`None`: no box, or not yet).
+    pub(super) fn ego_entry_s(&self) -> Option<f64> {
+        self.ego.first().map(|s| s.time_s)
+    }
+
     /// The smallest post-encroachment time of the ego with a crossing road user
     /// so far, if their paths shared a spot of the box.
     pub(super) fn min_pet_s(&self) -> Option<f64> {

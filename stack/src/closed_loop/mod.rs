@@ -35,7 +35,7 @@ pub use crate::control::{Control, Handover};
 pub use crate::stepping::LoopError;
 pub use config::LoopConfig;
 pub use measures::SEVERE_TTC_S;
-pub use outcome::{Outcome, before_onset};
+pub use outcome::{HAZARD_LEAD_S, Outcome, before_onset};
 
 /// Runs `scenario` on `backend` in closed loop with `monitor` and the `handover`
 /// policy, reporting to `recorder`.

@@ -25,6 +25,11 @@ pub struct Outcome {
     /// whose path crossed the ego's (`None`: no shared spot, or no intersection).
     #[serde(default)]
     pub min_pet_s: Option<f64>,
+    /// When the ego first entered the intersection box, where the scenario's
+    /// hazard lies (`None`: no intersection, or the ego never reached it). Files
+    /// written before it was recorded read as `None`.
+    #[serde(default)]
+    pub box_entry_s: Option<f64>,
     /// Hard-braking episodes of the ego.
     pub hard_brakes: u32,
     /// Strongest deceleration of the ego.
@@ -51,6 +56,11 @@ pub struct Outcome {
     /// Simulated time.
     pub duration_s: f64,
 }
+
+/// The least time from the onset to the hazard in which a timely alarm can
+/// still matter: the scoring lag (6 frames of 0.5 s), a 2.5 s takeover and as
+/// long again for the detector's delay.
+pub const HAZARD_LEAD_S: f64 = 8.0;
 
 /// Whether an alarm at `alarm_s` came during in-distribution driving: before the
 /// onset, or in a scenario with none.

@@ -88,6 +88,7 @@ impl ClosedLoop {
             min_ttc_s: m.min_ttc_s,
             time_below_severe_ttc_s: m.below_severe_ttc_s,
             min_pet_s: m.encroachments.min_pet_s(),
+            box_entry_s: m.encroachments.ego_entry_s(),
             hard_brakes: m.hard_brakes,
             max_decel_mps2: m.max_decel_mps2,
             alarm_s,

@@ -1,0 +1,123 @@
+//! The hazard-timing table of `summary.md`: per group, how long after the onset
+//! the ego reached the intersection box in the run without a handover, so that a
+//! reader sees whether a timely alarm could have mattered at all.
+
+use std::collections::BTreeMap;
+
+use stack::closed_loop::HAZARD_LEAD_S;
+
+use super::group::{GroupKey, point_cell};
+use super::row::{Row, quantile};
+
+/// The table, or nothing when no run of the batch both reached an onset and
+/// entered an intersection box (straight roads, open-loop runs).
+pub(super) fn timing_table(
+    parameters: &[String],
+    groups: &BTreeMap<GroupKey, Vec<&Row>>,
+) -> String {
+    if !groups
+        .values()
+        .any(|rs| rs.iter().any(|r| r.hazard_lead_s.is_some()))
+    {
+        return String::new();
+    }
+    let sweep = !parameters.is_empty();
+    let mut md = format!(
+        "\nHazard timing (the runs without a handover): the time from the onset to the ego's \
+         entry into the intersection box — its median and smallest (negative: the ego entered \
+         before the onset), and the runs in which it came less \
+         than {HAZARD_LEAD_S} s after the onset (a 3 s scoring lag, a 2.5 s takeover and as \
+         long again for the detector), where even a prompt alarm hands over too late (– on \
+         groups without a box).\n\n"
+    );
+    md.push_str(if sweep { "| point " } else { "" });
+    md.push_str(&format!(
+        "| scenario | predictor | handover | runs | runs entering the box | entry − onset median (s) | smallest (s) | runs under {HAZARD_LEAD_S} s |\n"
+    ));
+    md.push_str(if sweep { "|---" } else { "" });
+    md.push_str("|---|---|---|---|---|---|---|---|\n");
+    for ((values, scenario, predictor, handover), rs) in groups {
+        let mut leads: Vec<f64> = rs.iter().filter_map(|r| r.hazard_lead_s).collect();
+        leads.sort_by(f64::total_cmp);
+        if sweep {
+            md.push_str(&format!("| {} ", point_cell(parameters, values)));
+        }
+        let (median, smallest, short) = if leads.is_empty() {
+            ("–".to_owned(), "–".to_owned(), "–".to_owned())
+        } else {
+            (
+                quantile(&leads, 0.5).map_or_else(String::new, |m| format!("{m:.1}")),
+                format!("{:.1}", leads[0]),
+                leads
+                    .iter()
+                    .filter(|&&l| l < HAZARD_LEAD_S)
+                    .count()
+                    .to_string(),
+            )
+        };
+        md.push_str(&format!(
+            "| {scenario} | {predictor} | {handover} | {} | {} | {median} | {smallest} | {short} |\n",
+            rs.len(),
+            leads.len(),
+        ));
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(scenario: &str, seed: u64, hazard_lead_s: Option<f64>) -> Row {
+        Row {
+            scenario: scenario.to_owned(),
+            predictor: "cv".to_owned(),
+            handover: "mix".to_owned(),
+            seed,
+            parameters: Vec::new(),
+            onset_s: Some(30.0),
+            duration_s: 60.0,
+            alarm_s: None,
+            delay_s: None,
+            false_handover: false,
+            listen_from_s: 10.0,
+            outcomes: Some([(0, 0); 3]),
+            severity: None,
+            hazard_lead_s,
+        }
+    }
+
+    fn key(s: &str) -> GroupKey {
+        (Vec::new(), s.to_owned(), "cv".to_owned(), "mix".to_owned())
+    }
+
+    #[test]
+    fn the_timing_table_counts_the_runs_whose_hazard_came_too_soon() {
+        let (a, b, c) = (
+            row("junction", 1, Some(12.0)),
+            row("junction", 2, Some(3.5)),
+            row("junction", 3, None),
+        );
+        let straight = row("straight", 1, None);
+        let groups = BTreeMap::from([
+            (key("junction"), vec![&a, &b, &c]),
+            (key("straight"), vec![&straight]),
+        ]);
+        let md = timing_table(&[], &groups);
+        assert!(
+            md.contains("| junction | cv | mix | 3 | 2 | 12.0 | 3.5 | 1 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| straight | cv | mix | 1 | 0 | – | – | – |"),
+            "{md}"
+        );
+    }
+
+    #[test]
+    fn a_batch_without_an_intersection_has_no_timing_table() {
+        let straight = row("straight", 1, None);
+        let groups = BTreeMap::from([(key("straight"), vec![&straight])]);
+        assert_eq!(timing_table(&[], &groups), "");
+    }
+}
