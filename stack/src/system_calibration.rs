@@ -20,6 +20,10 @@
 //! may need a threshold above its bound; it is then reported as infeasible: it
 //! cannot raise an alarm at all, at the target or at any other rate.
 //!
+//! The runs are reckoned from the reference's duration; a reference whose runs
+//! end at their onset (a derived one) is topped up with further seeds until they
+//! hold the hours asked.
+//!
 //! A recording is one run, whatever the hours asked: calibrated on a replay, the
 //! "held-out" rate is that of the same recording, and says so only by its hours.
 
@@ -48,6 +52,11 @@ pub const VALIDATION_SEED_OFFSET: u64 = 1_000_000;
 
 /// Bisection steps on the threshold: far below any difference that matters.
 const BISECTION_STEPS: usize = 200;
+
+/// Rounds of further runs at most when runs that end at their onset leave the
+/// hours asked short (each round is sized from the runs before it, so one or two
+/// suffice).
+const TOP_UP_ROUNDS: usize = 8;
 
 /// A run's record of its largest statistic for one detector.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -272,6 +281,43 @@ pub fn envelopes(
         .collect()
 }
 
+/// [`envelopes`] of `seeds` and, on a simulated reference, of the seeds after
+/// them while the runs hold less than `hours` of listening: the seeds are
+/// reckoned from the scenario's whole duration, but a run with a derived onset
+/// ends at it. A recording is listened to once, whatever the hours.
+///
+/// # Errors
+/// As [`envelopes`].
+fn envelopes_of_hours(
+    runs: &ReferenceRuns<'_>,
+    config: &MonitorConfig,
+    seeds: Vec<u64>,
+    hours: f64,
+) -> anyhow::Result<Vec<Vec<Envelope>>> {
+    let simulated = runs.reference.simulated().is_some();
+    let mut next = seeds.last().map_or(0, |s| s + 1);
+    let mut all = envelopes(runs, config, seeds)?;
+    for _ in 0..TOP_UP_ROUNDS {
+        let listened_s: f64 = all.iter().map(|run| listening_s(run)).sum();
+        let short_s = hours * HOUR_S - listened_s;
+        if !simulated || short_s <= 0.0 || listened_s <= 0.0 {
+            break;
+        }
+        let per_run_s = listened_s / all.len() as f64;
+        let more = (short_s / per_run_s).ceil().max(1.0) as u64;
+        all.extend(envelopes(runs, config, (next..next + more).collect())?);
+        next += more;
+    }
+    Ok(all)
+}
+
+/// The listening time of a run: from the settling time to its end or its onset
+/// (every slot's envelope spans the same).
+fn listening_s(run: &[Envelope]) -> f64 {
+    run.first()
+        .map_or(0.0, |e| (e.end_s - e.listen_from_s).max(0.0))
+}
+
 /// Thresholds for each of `slots` (built with any threshold) such that the first
 /// alarm over the agents the reference of `runs` watches comes at `spec.per_hour`
 /// in its runs, validated on held-out runs.
@@ -296,9 +342,9 @@ pub fn calibrate_system(
         )
     };
     let (fit_seeds, check_seeds) = spec.fit_and_check(reference, config.settle_s);
-    let fit_runs = fit_seeds.len();
-    let fit = envelopes(runs, &config, fit_seeds)?;
-    let check = envelopes(runs, &config, check_seeds)?;
+    let fit = envelopes_of_hours(runs, &config, fit_seeds, spec.hours)?;
+    let check = envelopes_of_hours(runs, &config, check_seeds, spec.validation_hours)?;
+    let fit_runs = fit.len();
     // Without a single scored prediction there is nothing to set a threshold on
     // (a threshold of zero would alarm at the first score of a real run).
     if fit.iter().flatten().all(|e| e.records.is_empty()) {

@@ -134,3 +134,48 @@ fn a_reference_that_scores_nobody_is_refused_rather_than_given_a_zero_threshold(
         "{err}"
     );
 }
+
+#[test]
+fn a_reference_whose_runs_end_at_their_onset_still_gets_the_hours_asked() {
+    // `intersection-ood` is its own reference, each run ending at its derived
+    // onset (some 20-40 s of listening of its 90 s): runs reckoned from its whole
+    // duration would give about a third of the hours.
+    let reference = scenario("intersection-ood");
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let f = detector::Gmm::single(detector::Gaussian::new(1.0, 0.5).unwrap());
+    let g = detector::Gmm::single(detector::Gaussian::new(2.0, 0.5).unwrap());
+    let slot = stack::monitor::DetectorSlot {
+        metric: Metric::Ade,
+        detector: detector::AnyDetector::build(
+            DetectorKind::Single,
+            &f,
+            &g,
+            &DetectorOptions::default(),
+            5.0,
+        )
+        .unwrap(),
+    };
+    let experiment = experiment();
+    let runs = ReferenceRuns {
+        backends: &WorldBackends,
+        reference: &reference,
+        backend: BackendKind::Native,
+        predictor: &cv as &dyn Predictor,
+        experiment: &experiment,
+    };
+    // A target no run reaches in so few hours: no alarm ends a run's listening, so
+    // the rates' hours are the runs' whole listening time.
+    let target = SystemSpec {
+        per_hour: 1.0,
+        hours: 0.3,
+        validation_hours: 0.2,
+        first_seed: 1,
+    };
+    let found = calibrate_system(&runs, vec![slot], &DetectorOptions::default(), &target).unwrap();
+    let single = &found[0];
+    assert_eq!(single.calibration.alarms, 0, "{single:?}");
+    assert!(single.calibration.hours >= 0.3, "{single:?}");
+    assert!(single.validation.hours >= 0.2, "{single:?}");
+    // Topped up in rounds sized from the runs before: not far beyond what was asked.
+    assert!(single.calibration.hours < 0.45, "{single:?}");
+}
