@@ -28,6 +28,32 @@ fn experiment() -> ExperimentConfig {
     )
 }
 
+/// System-level calibration of one `kind` detector between N(1, 0.5²) and
+/// N(2, 0.5²) on `reference`, watched with constant velocity.
+fn calibrate_one(
+    reference: &scenarios::Scenario,
+    kind: DetectorKind,
+    target: &SystemSpec,
+) -> anyhow::Result<Vec<stack::system_calibration::SystemThreshold>> {
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let f = detector::Gmm::single(detector::Gaussian::new(1.0, 0.5).unwrap());
+    let g = detector::Gmm::single(detector::Gaussian::new(2.0, 0.5).unwrap());
+    let slot = stack::monitor::DetectorSlot {
+        metric: Metric::Ade,
+        detector: detector::AnyDetector::build(kind, &f, &g, &DetectorOptions::default(), 5.0)
+            .unwrap(),
+    };
+    let experiment = experiment();
+    let runs = ReferenceRuns {
+        backends: &WorldBackends,
+        reference,
+        backend: BackendKind::Native,
+        predictor: &cv as &dyn Predictor,
+        experiment: &experiment,
+    };
+    calibrate_system(&runs, vec![slot], &DetectorOptions::default(), target)
+}
+
 #[test]
 fn system_thresholds_meet_the_target_on_held_out_runs() {
     let (id, ood) = (scenario("straight-id"), scenario("straight-deceptive"));
@@ -98,35 +124,13 @@ fn a_reference_that_scores_nobody_is_refused_rather_than_given_a_zero_threshold(
         .toml
         .replace("radius_m = 60.0", "radius_m = 1.0");
     let lonely = scenarios::Scenario::from_toml_str(&text, "lonely.toml").unwrap();
-    let cv = ConstantVelocity::new(6, 6).unwrap();
-    let f = detector::Gmm::single(detector::Gaussian::new(1.0, 0.5).unwrap());
-    let g = detector::Gmm::single(detector::Gaussian::new(2.0, 0.5).unwrap());
-    let slot = stack::monitor::DetectorSlot {
-        metric: Metric::Ade,
-        detector: detector::AnyDetector::build(
-            DetectorKind::Mix,
-            &f,
-            &g,
-            &DetectorOptions::default(),
-            5.0,
-        )
-        .unwrap(),
-    };
-    let experiment = experiment();
-    let runs = ReferenceRuns {
-        backends: &WorldBackends,
-        reference: &lonely,
-        backend: BackendKind::Native,
-        predictor: &cv as &dyn Predictor,
-        experiment: &experiment,
-    };
     let target = SystemSpec {
         per_hour: 1.0,
         hours: 0.1,
         validation_hours: 0.1,
         first_seed: 1,
     };
-    let err = calibrate_system(&runs, vec![slot], &DetectorOptions::default(), &target)
+    let err = calibrate_one(&lonely, DetectorKind::Mix, &target)
         .unwrap_err()
         .to_string();
     assert!(
@@ -141,28 +145,6 @@ fn a_reference_whose_runs_end_at_their_onset_still_gets_the_hours_asked() {
     // onset (some 20-40 s of listening of its 90 s): runs reckoned from its whole
     // duration would give about a third of the hours.
     let reference = scenario("intersection-ood");
-    let cv = ConstantVelocity::new(6, 6).unwrap();
-    let f = detector::Gmm::single(detector::Gaussian::new(1.0, 0.5).unwrap());
-    let g = detector::Gmm::single(detector::Gaussian::new(2.0, 0.5).unwrap());
-    let slot = stack::monitor::DetectorSlot {
-        metric: Metric::Ade,
-        detector: detector::AnyDetector::build(
-            DetectorKind::Single,
-            &f,
-            &g,
-            &DetectorOptions::default(),
-            5.0,
-        )
-        .unwrap(),
-    };
-    let experiment = experiment();
-    let runs = ReferenceRuns {
-        backends: &WorldBackends,
-        reference: &reference,
-        backend: BackendKind::Native,
-        predictor: &cv as &dyn Predictor,
-        experiment: &experiment,
-    };
     // A target no run reaches in so few hours: no alarm ends a run's listening, so
     // the rates' hours are the runs' whole listening time.
     let target = SystemSpec {
@@ -171,7 +153,7 @@ fn a_reference_whose_runs_end_at_their_onset_still_gets_the_hours_asked() {
         validation_hours: 0.2,
         first_seed: 1,
     };
-    let found = calibrate_system(&runs, vec![slot], &DetectorOptions::default(), &target).unwrap();
+    let found = calibrate_one(&reference, DetectorKind::Single, &target).unwrap();
     let single = &found[0];
     assert_eq!(single.calibration.alarms, 0, "{single:?}");
     assert!(single.calibration.hours >= 0.3, "{single:?}");
