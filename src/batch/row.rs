@@ -121,3 +121,26 @@ pub(super) fn sorted_delays<'a>(rows: impl IntoIterator<Item = &'a Row>) -> Vec<
 pub(super) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     (!sorted.is_empty()).then(|| sorted[((sorted.len() - 1) as f64 * q).round() as usize])
 }
+
+/// A run of `scenario` by `predictor` for the summaries' tests: handover on Mix,
+/// seed 7, its onset at 30 s of 60 and the alarm 1.25 s after it, closed loop
+/// with `outcomes` (open loop without).
+#[cfg(test)]
+pub(super) fn test_row(scenario: &str, predictor: &str, outcomes: Option<[(u64, u64); 3]>) -> Row {
+    Row {
+        scenario: scenario.to_owned(),
+        predictor: predictor.to_owned(),
+        handover: "mix".to_owned(),
+        seed: 7,
+        parameters: Vec::new(),
+        onset_s: Some(30.0),
+        duration_s: 60.0,
+        alarm_s: Some(31.25),
+        delay_s: Some(1.25),
+        false_handover: false,
+        listen_from_s: 10.0,
+        outcomes,
+        severity: outcomes.map(|_| [Severity::default(); 3]),
+        hazard_lead_s: None,
+    }
+}

@@ -287,26 +287,8 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
 
 #[cfg(test)]
 mod tests {
+    use super::super::row::test_row as row;
     use super::*;
-
-    fn row(scenario: &str, predictor: &str, outcomes: Option<[(u64, u64); 3]>) -> Row {
-        Row {
-            scenario: scenario.to_owned(),
-            predictor: predictor.to_owned(),
-            handover: "mix".to_owned(),
-            seed: 7,
-            parameters: Vec::new(),
-            onset_s: Some(30.0),
-            duration_s: 60.0,
-            alarm_s: Some(31.25),
-            delay_s: Some(1.25),
-            false_handover: false,
-            listen_from_s: 10.0,
-            outcomes,
-            severity: outcomes.map(|_| [Severity::default(); 3]),
-            hazard_lead_s: None,
-        }
-    }
 
     #[test]
     fn the_conflict_table_gives_time_below_the_severe_ttc_and_counts_per_policy() {

@@ -42,18 +42,16 @@ pub(super) fn timing_table(
         if sweep {
             md.push_str(&format!("| {} ", point_cell(parameters, values)));
         }
-        let (median, smallest, short) = if leads.is_empty() {
-            ("–".to_owned(), "–".to_owned(), "–".to_owned())
+        let cell = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |x| format!("{x:.1}"));
+        let (median, smallest) = (cell(quantile(&leads, 0.5)), cell(leads.first().copied()));
+        let short = if leads.is_empty() {
+            "–".to_owned()
         } else {
-            (
-                quantile(&leads, 0.5).map_or_else(String::new, |m| format!("{m:.1}")),
-                format!("{:.1}", leads[0]),
-                leads
-                    .iter()
-                    .filter(|&&l| l < HAZARD_LEAD_S)
-                    .count()
-                    .to_string(),
-            )
+            leads
+                .iter()
+                .filter(|&&l| l < HAZARD_LEAD_S)
+                .count()
+                .to_string()
         };
         md.push_str(&format!(
             "| {scenario} | {predictor} | {handover} | {} | {} | {median} | {smallest} | {short} |\n",
@@ -70,20 +68,9 @@ mod tests {
 
     fn row(scenario: &str, seed: u64, hazard_lead_s: Option<f64>) -> Row {
         Row {
-            scenario: scenario.to_owned(),
-            predictor: "cv".to_owned(),
-            handover: "mix".to_owned(),
             seed,
-            parameters: Vec::new(),
-            onset_s: Some(30.0),
-            duration_s: 60.0,
-            alarm_s: None,
-            delay_s: None,
-            false_handover: false,
-            listen_from_s: 10.0,
-            outcomes: Some([(0, 0); 3]),
-            severity: None,
             hazard_lead_s,
+            ..super::super::row::test_row(scenario, "cv", Some([(0, 0); 3]))
         }
     }
 
