@@ -171,15 +171,22 @@ impl BackendFactory for StagedBackends<'_> {
 
 /// The stages of one experiment of `scenario`, one per backend it makes (see
 /// [`Progress::per_backend`]): the monitored run, then the comparisons without
-/// handover and with the oracle's (a replay runs once, open loop).
-pub fn experiment_stages(scenario: &scenarios::Scenario) -> Vec<String> {
+/// handover, with the oracle's and, when `tiered`, with tiered alarms (a replay
+/// runs once, open loop).
+pub fn experiment_stages(scenario: &scenarios::Scenario, tiered: bool) -> Vec<String> {
     let name = scenario.name();
     if scenario.replay().is_some() {
         return vec![format!("replaying {name} open loop")];
     }
-    vec![
+    let mut stages = vec![
         format!("running {name}: the monitored closed loop"),
         format!("running {name}: comparison without handover"),
         format!("running {name}: comparison with the oracle's handover"),
-    ]
+    ];
+    if tiered {
+        stages.push(format!(
+            "running {name}: comparison with tiered alarms (cautious from the warning)"
+        ));
+    }
+    stages
 }

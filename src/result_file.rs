@@ -21,8 +21,10 @@ use stack::{RunConfig, RunOptions};
 /// group's calibration file, `calibration_file`, instead of repeating it, and
 /// record the swept `parameters`; 5: outcomes record `time_below_severe_ttc_s`
 /// and `min_pet_s`, settings `score_frames`; 6: settings `fusion`; 7: outcomes
-/// record `box_entry_s`).
-pub const SCHEMA_VERSION: u32 = 7;
+/// record `box_entry_s`; 8: tiered alarms — settings `warning_mtfa_hours`, a
+/// detector's system calibration its `warning`, outcomes `warning_s`,
+/// `cautious_s` and `distance_m`, and the `tiered` policy).
+pub const SCHEMA_VERSION: u32 = 8;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";

@@ -63,6 +63,14 @@ pub fn event(event: &Event) -> (&'static str, &'static str, [u8; 3], String) {
                 None => format!("every watched agent starts deviating: {kind}"),
             },
         ),
+        Event::Warning => (
+            "warning",
+            L::WARN,
+            TARGET,
+            "warning: the handover detector reached its warning threshold (tiered alarms: \
+             the automated driver turns cautious)"
+                .into(),
+        ),
         Event::Alarm => (
             "alarm",
             L::WARN,

@@ -202,10 +202,12 @@ impl RerunRecorder {
             },
         );
         for (i, s) in info.slots.iter().enumerate() {
-            let mark = if Some(i) == info.handover_slot {
-                " (hands over)"
-            } else {
-                ""
+            let mark = match info.warning_threshold {
+                Some(w) if Some(i) == info.handover_slot => {
+                    format!(" (hands over; warns at {w})")
+                }
+                _ if Some(i) == info.handover_slot => " (hands over)".to_owned(),
+                _ => String::new(),
             };
             text.push_str(&format!(
                 "| {i} | {}{mark} | {} | {} |\n",
@@ -382,11 +384,12 @@ impl RerunRecorder {
             self.scalar(&path, u.statistic);
             thresholds_due[u.slot] = true;
         }
-        for (slot, _) in info
+        for (i, (slot, _)) in info
             .slots
             .iter()
             .zip(thresholds_due)
-            .filter(|(_, due)| *due)
+            .enumerate()
+            .filter(|(_, (_, due))| *due)
         {
             let path = paths::threshold(slot.detector.name());
             let name = format!("{} threshold", slot.detector);
@@ -396,6 +399,19 @@ impl RerunRecorder {
                     .with_colors([draw::ALARM])
             });
             self.scalar(&path, slot.threshold);
+            if let Some(w) = info
+                .warning_threshold
+                .filter(|_| Some(i) == info.handover_slot)
+            {
+                let path = paths::warning_threshold(slot.detector.name());
+                let name = format!("{} warning threshold", slot.detector);
+                self.name_series(&path, || {
+                    SeriesLines::new()
+                        .with_names([name])
+                        .with_colors([draw::TARGET])
+                });
+                self.scalar(&path, w);
+            }
         }
     }
 }

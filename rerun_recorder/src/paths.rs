@@ -61,3 +61,9 @@ pub fn scene_statistic(detector: &str) -> String {
 pub fn threshold(detector: &str) -> String {
     format!("detectors/{detector}/threshold")
 }
+
+/// The warning threshold of the handover detector (tiered alarms), at each frame
+/// the detector updates.
+pub fn warning_threshold(detector: &str) -> String {
+    format!("detectors/{detector}/warning_threshold")
+}

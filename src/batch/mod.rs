@@ -11,6 +11,7 @@ mod runs_table;
 mod shard;
 mod summary;
 mod sweep_figures;
+mod tiered_table;
 mod timing_table;
 
 use std::path::{Path, PathBuf};

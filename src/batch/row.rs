@@ -30,6 +30,23 @@ pub(super) struct Row {
     /// minus the onset: how long a timely alarm has before the hazard (none on a
     /// road without a box, or when the run reached no onset or no box).
     pub(super) hazard_lead_s: Option<f64>,
+    /// The tiered policy's run, when the batch asked for a warning threshold.
+    pub(super) tiered: Option<TieredRun>,
+}
+
+/// A run under the tiered policy beside the plain monitor's of the same seed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct TieredRun {
+    /// Collisions and hard brakes.
+    pub(super) outcome: (u64, u64),
+    /// The monitor's first warning in the tiered run.
+    pub(super) warning_s: Option<f64>,
+    /// Whether that warning came during in-distribution driving.
+    pub(super) false_warning: bool,
+    /// Time driven cautiously.
+    pub(super) cautious_s: f64,
+    /// Distance driven, tiered and plain.
+    pub(super) distance_m: (f64, f64),
 }
 
 /// How close one closed-loop run came to a collision.
@@ -54,6 +71,20 @@ impl Row {
             end = end.min(a);
         }
         (end - self.listen_from_s).max(0.0) / 3600.0
+    }
+
+    /// Hours of in-distribution listening for warnings, in the tiered run: from
+    /// the settling time to the onset (or the end), or to a false warning, which
+    /// ends it (warnings are counted as first warnings, as they are calibrated).
+    pub(super) fn warning_listening_hours(&self) -> Option<f64> {
+        let t = self.tiered?;
+        let mut end = self.onset_s.unwrap_or(self.duration_s).min(self.duration_s);
+        if t.false_warning
+            && let Some(w) = t.warning_s
+        {
+            end = end.min(w);
+        }
+        Some((end - self.listen_from_s).max(0.0) / 3600.0)
     }
 
     pub(super) fn of(v: &RunRecord) -> Self {
@@ -81,6 +112,17 @@ impl Row {
                 (m.alarm_s, m.alarm_minus_onset_s, m.false_handover)
             })
         };
+        let policy = |p: Handover| v.outcomes.iter().find(|o| o.handover == p);
+        let tiered = policy(Handover::Tiered).map(|t| TieredRun {
+            outcome: (u64::from(t.collisions), u64::from(t.hard_brakes)),
+            warning_s: t.warning_s,
+            false_warning: stack::closed_loop::before_onset(t.warning_s, t.onset_s),
+            cautious_s: t.cautious_s,
+            distance_m: (
+                t.distance_m,
+                policy(Handover::Monitor).map_or(0.0, |m| m.distance_m),
+            ),
+        });
         let hazard_lead_s = v
             .outcomes
             .iter()
@@ -101,6 +143,7 @@ impl Row {
             outcomes: (!v.open_loop).then(|| [outcome(0), outcome(1), outcome(2)]),
             severity: (!v.open_loop).then(|| [severity(0), severity(1), severity(2)]),
             hazard_lead_s,
+            tiered,
         }
     }
 }
@@ -142,5 +185,6 @@ pub(super) fn test_row(scenario: &str, predictor: &str, outcomes: Option<[(u64, 
         outcomes,
         severity: outcomes.map(|_| [Severity::default(); 3]),
         hazard_lead_s: None,
+        tiered: None,
     }
 }

@@ -4,9 +4,10 @@
 //!
 //! The run's key (scenario, predictor, handover detector, seed) and its swept
 //! parameters come first, then the detector's threshold and first alarm, then the
-//! run's onset and exposure and, per handover policy (monitor, never, oracle), its
-//! handover and outcomes, repeated on each of the run's rows. Empty cells are
-//! missing values: no alarm, no onset, or a policy an open-loop run does not have.
+//! run's onset and exposure and, per handover policy (monitor, never, oracle,
+//! tiered), its handover and outcomes, repeated on each of the run's rows. Empty
+//! cells are missing values: no alarm, no onset, or a policy the run does not
+//! have (an open-loop run has none, a run without a warning no tiered one).
 
 use stack::closed_loop::{Handover, Outcome};
 
@@ -16,7 +17,7 @@ use super::record::{RunRecord, cell, optional_cell};
 pub const RUNS_CSV: &str = "runs.csv";
 
 /// The outcome columns of each policy.
-const POLICY_COLUMNS: [&str; 9] = [
+const POLICY_COLUMNS: [&str; 12] = [
     "alarm_s",
     "false_handover",
     "human_from_s",
@@ -26,9 +27,12 @@ const POLICY_COLUMNS: [&str; 9] = [
     "time_below_severe_ttc_s",
     "min_pet_s",
     "box_entry_s",
+    "warning_s",
+    "cautious_s",
+    "distance_m",
 ];
 
-fn policy_cells(o: Option<&Outcome>) -> [String; 9] {
+fn policy_cells(o: Option<&Outcome>) -> [String; 12] {
     match o {
         None => Default::default(),
         Some(o) => [
@@ -41,6 +45,9 @@ fn policy_cells(o: Option<&Outcome>) -> [String; 9] {
             format!("{}", o.time_below_severe_ttc_s),
             optional_cell(o.min_pet_s),
             optional_cell(o.box_entry_s),
+            optional_cell(o.warning_s),
+            format!("{}", o.cautious_s),
+            format!("{}", o.distance_m),
         ],
     }
 }
@@ -155,6 +162,13 @@ mod tests {
             takeover_s: 2.5,
             onset_s: Some(40.0),
             false_handover: false,
+            warning_s: (handover != Handover::Never).then_some(35.0),
+            cautious_s: if handover == Handover::Tiered {
+                55.0
+            } else {
+                0.0
+            },
+            distance_m: 1200.0,
             duration_s: 90.0,
         };
         RunRecord {
@@ -176,6 +190,7 @@ mod tests {
                 policy(Handover::Monitor, 0),
                 policy(Handover::Never, 1),
                 policy(Handover::Oracle, 0),
+                policy(Handover::Tiered, 0),
             ],
         }
     }
@@ -187,7 +202,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
         let header: Vec<&str> = lines[0].split(',').collect();
-        assert_eq!(header.len(), 4 + 1 + 11 + 3 * POLICY_COLUMNS.len());
+        assert_eq!(header.len(), 4 + 1 + 11 + 4 * POLICY_COLUMNS.len());
         assert_eq!(
             &header[..6],
             [
@@ -202,7 +217,10 @@ mod tests {
         assert_eq!(
             lines[1],
             "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,,\
-             41,false,43.5,0,1,2.5,0.3,,,,false,,1,1,2.5,0.3,,,41,false,43.5,0,1,2.5,0.3,,"
+             41,false,43.5,0,1,2.5,0.3,,,35,0,1200,\
+             ,false,,1,1,2.5,0.3,,,,0,1200,\
+             41,false,43.5,0,1,2.5,0.3,,,35,0,1200,\
+             41,false,43.5,0,1,2.5,0.3,,,35,55,1200"
         );
         assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
     }
@@ -218,7 +236,7 @@ mod tests {
         };
         let text = String::from_utf8(runs_csv(&[], &[r]).unwrap()).unwrap();
         let row = text.lines().nth(1).unwrap();
-        assert!(row.ends_with(&",".repeat(18)), "{row}");
+        assert!(row.ends_with(&",".repeat(4 * 12 - 1)), "{row}");
         assert!(row.contains(",true,data/r07.txt,"), "{row}");
     }
 }

@@ -16,7 +16,7 @@ use super::record::{optional_cell, read_all};
 use super::row::{Row, Severity, quantile, sorted_delays};
 
 /// The columns of `summary.csv`.
-const CSV_HEADER: [&str; 14] = [
+const CSV_HEADER: [&str; 17] = [
     "scenario",
     "predictor",
     "handover_detector",
@@ -31,6 +31,9 @@ const CSV_HEADER: [&str; 14] = [
     "hard_brakes_never",
     "collisions_oracle",
     "hard_brakes_oracle",
+    "collisions_tiered",
+    "hard_brakes_tiered",
+    "warning_s",
 ];
 
 /// The paired-outcomes table of the closed-loop groups: runs with a collision per
@@ -165,6 +168,14 @@ fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
                 .collect(),
             None => vec![String::new(); 6],
         };
+        let tiered: [String; 3] = match r.tiered {
+            Some(t) => [
+                t.outcome.0.to_string(),
+                t.outcome.1.to_string(),
+                optional_cell(t.warning_s),
+            ],
+            None => Default::default(),
+        };
         let (seed, onset, alarm, delay) = (
             r.seed.to_string(),
             optional_cell(r.onset_s),
@@ -182,7 +193,8 @@ fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
             key.into_iter()
                 .chain(r.parameters.iter().map(String::as_str))
                 .chain(fields)
-                .chain(outcomes.iter().map(String::as_str)),
+                .chain(outcomes.iter().map(String::as_str))
+                .chain(tiered.iter().map(String::as_str)),
         )?;
     }
     Ok(csv.into_inner().map_err(|e| e.into_error())?)
@@ -272,6 +284,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
     md.push_str(&paired_table(parameters, &groups));
     md.push_str(&severity_table(parameters, &groups));
     md.push_str(&super::timing_table::timing_table(parameters, &groups));
+    md.push_str(&super::tiered_table::tiered_table(parameters, &groups));
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;
     let runs_path = out.join(super::runs_table::RUNS_CSV);
@@ -348,8 +361,8 @@ mod tests {
         )
         .unwrap();
         let expected = format!(
-            "{}\nstraight-ood,cv,mix,7,30,31.25,1.25,false,0,1,2,3,0,0\n\
-             weave,ridge-m1,mix,7,,,,true,,,,,,\n",
+            "{}\nstraight-ood,cv,mix,7,30,31.25,1.25,false,0,1,2,3,0,0,,,\n\
+             weave,ridge-m1,mix,7,,,,true,,,,,,,,,\n",
             CSV_HEADER.join(",")
         );
         assert_eq!(String::from_utf8(text).unwrap(), expected);

@@ -66,7 +66,8 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let stages = 1 + scenarios
         .iter()
-        .map(|s| experiment_stages(s).len() + 2)
+        // The demo asks for no warning: no tiered runs.
+        .map(|s| experiment_stages(s, false).len() + 2)
         .sum::<usize>();
     let progress = Progress::new(stages as u64);
 
@@ -110,7 +111,7 @@ pub fn execute(args: DemoArgs) -> anyhow::Result<()> {
             per_frame: scenario.steps_per_frame(),
             ..FrameKeeper::default()
         };
-        let backends = progress.per_backend(&AllBackends, experiment_stages(scenario));
+        let backends = progress.per_backend(&AllBackends, experiment_stages(scenario, false));
         let mut clock = progress.run_clock(scenario.duration_s());
         let (result, backend) = shared.record(name, |rerun| {
             let mut tee = Tee(vec![&mut kept, &mut clock]);

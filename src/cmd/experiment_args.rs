@@ -93,6 +93,13 @@ pub struct StackArgs {
     /// both calibrated at system level.
     #[arg(long, value_name = "RULE", default_value_t = DEFAULTS.fusion)]
     pub fusion: Fusion,
+    /// Tiered alarms: a warning threshold of the handover detector at this mean
+    /// time to false warning, in hours of driving (e.g. 0.1667 for 10 min;
+    /// shorter than the handover's), calibrated at system level like it. From the
+    /// first warning the automated driver is cautious; the tiered policy runs
+    /// beside the plain one [default: no warning].
+    #[arg(long, value_name = "H")]
+    pub warning_mtfa_hours: Option<f64>,
 }
 
 impl StackArgs {
@@ -123,6 +130,7 @@ impl StackArgs {
             validation_hours: self.validation_hours,
             score_frames: self.score_frames,
             fusion: self.fusion,
+            warning_mtfa_hours: self.warning_mtfa_hours,
         };
         Ok(RunConfig::new(options)?)
     }

@@ -60,7 +60,8 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     crate::backends::available(plan.backend)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let loop_stages = experiment_stages(&scenario);
+    let tiered = config.options().warning_mtfa_hours.is_some();
+    let loop_stages = experiment_stages(&scenario, tiered);
     let progress = Progress::new((Plan::STAGES + loop_stages.len() + 1) as u64);
     let prepared = plan
         .prepare(&AllBackends, &config, &scenario, &mut |s| progress.stage(s))
@@ -112,6 +113,10 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     print!(
         "{}",
         crate::tables::detector_table(&result, &prepared.calibrated.calibration)
+    );
+    print!(
+        "{}",
+        crate::tables::warning_line(&result, &prepared.calibrated.calibration)
     );
     print!("{}", crate::tables::outcome_table(&result));
     if args.timings {

@@ -447,10 +447,16 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
         })
         .collect();
     let open_loop = loops.ood.iter().any(|r| r.open_loop);
-    let policies: &[Handover] = if open_loop { &[] } else { &Handover::ALL };
-    let outcomes = policies
-        .iter()
-        .copied()
+    // The policies the runs had (the tiered one only with a warning threshold).
+    let ran = |p: Handover| {
+        loops
+            .ood
+            .iter()
+            .any(|r| r.outcomes.iter().any(|o| o.handover == p))
+    };
+    let outcomes = Handover::ALL
+        .into_iter()
+        .filter(|&p| !open_loop && ran(p))
         .map(|policy| {
             let runs = loops
                 .ood

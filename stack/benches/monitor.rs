@@ -61,6 +61,7 @@ fn config(slots: Vec<DetectorSlot>) -> MonitorConfig {
         predict_radius_m: 0.0,
         slots,
         handover_slot: Some(0),
+        warning_threshold: None,
         perturbations: Vec::new(),
         settle_s: 0.0,
         score_frames: None,

@@ -198,6 +198,11 @@ pub struct RunOptions {
     /// agent's own detectors, first alarm of any (`max`), or one detector of the
     /// scene on the sum of the agents' log-likelihood ratios (`sum`).
     pub fusion: Fusion,
+    /// Tiered alarms: the MTFA, in hours of driving, of a warning threshold below
+    /// the handover's (calibrated at system level like it), whose first crossing
+    /// makes the automated driver cautious; the tiered policy then runs beside
+    /// the plain one. Shorter than the handover's MTFA. `None`: no warning.
+    pub warning_mtfa_hours: Option<f64>,
 }
 
 impl RunOptions {
@@ -233,6 +238,7 @@ impl Default for RunOptions {
             validation_hours: 25.0,
             score_frames: None,
             fusion: Fusion::Max,
+            warning_mtfa_hours: None,
         }
     }
 }
@@ -351,6 +357,24 @@ impl RunConfig {
                 format!("must be at least 2, got {}", o.window),
             ));
         }
+        if let Some(w) = o.warning_mtfa_hours {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(ConfigError::new(
+                    "warning_mtfa_hours",
+                    format!("must be > 0, got {w}"),
+                ));
+            }
+            let handover_h = o.mtfa_hours.unwrap_or(DEFAULT_MTFA_HOURS);
+            if o.mtfa_frames.is_none() && w >= handover_h {
+                return Err(ConfigError::new(
+                    "warning_mtfa_hours",
+                    format!(
+                        "a warning must come more often than the handover: its MTFA must be \
+                         shorter than the handover's {handover_h} h, got {w} h"
+                    ),
+                ));
+            }
+        }
         if o.score_frames == Some(0) {
             return Err(ConfigError::new(
                 "score_frames",
@@ -396,6 +420,12 @@ impl RunConfig {
     /// `frame_step_s`).
     pub fn mtfa_hours(&self, frame_step_s: f64) -> f64 {
         self.mtfa_frames(frame_step_s) * frame_step_s / 3600.0
+    }
+
+    /// The target rate of false warnings per hour (tiered alarms), if a warning
+    /// is asked for.
+    pub fn warning_per_hour(&self) -> Option<f64> {
+        self.0.warning_mtfa_hours.map(|h| 1.0 / h)
     }
 }
 
@@ -443,6 +473,27 @@ mod tests {
         assert_eq!(bad(|o| o.takeover_log_sd = f64::NAN), "takeover_log_sd");
         assert_eq!(bad(|o| o.mtfa_hours = Some(0.0)), "mtfa_hours");
         assert_eq!(bad(|o| o.score_frames = Some(0)), "score_frames");
+        assert_eq!(
+            bad(|o| o.warning_mtfa_hours = Some(0.0)),
+            "warning_mtfa_hours"
+        );
+        // No more often than the handover's (1 h by default, 0.1 h here).
+        assert_eq!(
+            bad(|o| o.warning_mtfa_hours = Some(1.0)),
+            "warning_mtfa_hours"
+        );
+        assert_eq!(
+            bad(|o| {
+                o.mtfa_hours = Some(0.1);
+                o.warning_mtfa_hours = Some(0.2);
+            }),
+            "warning_mtfa_hours"
+        );
+        let tiered = RunOptions {
+            warning_mtfa_hours: Some(1.0 / 6.0),
+            ..RunOptions::default()
+        };
+        assert!(RunConfig::new(tiered).is_ok());
         assert_eq!(bad(|o| o.mtfa_frames = Some(1.0)), "mtfa_frames");
         assert_eq!(
             bad(|o| {

@@ -13,11 +13,23 @@ pub enum Handover {
     Never,
     /// At the scenario's ground-truth OOD onset (the best a monitor could do).
     Oracle,
+    /// On the monitor's alarm, as [`Monitor`](Self::Monitor), and cautious before
+    /// it: from the monitor's first warning (a lower threshold, calibrated to a
+    /// shorter MTFA) the automated driver keeps a longer headway, drives slower
+    /// and crosses only with a wider gap. Run only when a warning is asked for.
+    Tiered,
 }
 
 impl Handover {
-    /// Every policy, in the order an experiment runs them.
-    pub const ALL: [Self; 3] = [Self::Monitor, Self::Never, Self::Oracle];
+    /// Every policy, in the order an experiment runs them (the tiered one only
+    /// with a warning threshold).
+    pub const ALL: [Self; 4] = [Self::Monitor, Self::Never, Self::Oracle, Self::Tiered];
+
+    /// Whether the monitor's alarm hands over (the monitor's and the tiered
+    /// policy).
+    pub fn on_alarm(self) -> bool {
+        matches!(self, Self::Monitor | Self::Tiered)
+    }
 
     /// Stable name.
     pub fn name(self) -> &'static str {
@@ -25,6 +37,7 @@ impl Handover {
             Self::Monitor => "monitor",
             Self::Never => "never",
             Self::Oracle => "oracle",
+            Self::Tiered => "tiered",
         }
     }
 }

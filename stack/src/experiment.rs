@@ -1,8 +1,9 @@
 //! One experiment: a scenario in closed loop three times — with the monitor's
 //! handover, with no handover, and with an oracle handover at the OOD onset — with
-//! calibrated detectors watching the predictor's errors. A replay runs once, open
-//! loop: its recorded traffic cannot react, so it has alarms but no handover
-//! outcomes.
+//! calibrated detectors watching the predictor's errors, and a fourth time with
+//! tiered alarms (the monitor's handover, cautious from its warning on) when the
+//! handover detector has a warning threshold. A replay runs once, open loop: its
+//! recorded traffic cannot react, so it has alarms but no handover outcomes.
 
 use detector::DetectorKind;
 use predict::{KinematicLimits, Metric, PerturbOptions, Predictor, PredictorKind, Search};
@@ -146,8 +147,9 @@ pub struct ExperimentResult {
     pub handover_detector: DetectorKind,
     /// Whether the run was open loop (a replay): no handover, no outcomes.
     pub open_loop: bool,
-    /// Outcomes with the monitor's handover, with none, and with the oracle's;
-    /// empty for an open-loop run, where they do not apply.
+    /// Outcomes with the monitor's handover, with none, with the oracle's and,
+    /// with a warning threshold, with tiered alarms; empty for an open-loop run,
+    /// where they do not apply.
     pub outcomes: Vec<Outcome>,
     /// Each detector's alarms in the monitored run.
     pub detectors: Vec<DetectorResult>,
@@ -242,8 +244,8 @@ impl Recorder for StreamRecorder<'_> {
     }
 }
 
-/// Runs `scenario` three times on fresh backends from `backend`, with `predictor`
-/// and the detectors of `calibration`; `recorder` sees the monitored run, whose
+/// Runs `scenario` three times on fresh backends from `backend` (four with a
+/// warning threshold), with `predictor` and the detectors of `calibration`; `recorder` sees the monitored run, whose
 /// backend is returned with the result (for its lane names). A replay runs once,
 /// open loop ([`open_loop`](crate::open_loop::open_loop)), with no outcomes.
 ///
@@ -267,11 +269,17 @@ pub fn run_experiment(
         .detectors
         .iter()
         .position(|c| c.kind == config.handover);
+    // Tiered alarms, when the handover detector was calibrated with a warning (an
+    // infeasible one never fires: the tiered run is then the plain one).
+    let warning = handover_slot
+        .and_then(|i| calibration.detectors[i].system.as_ref())
+        .and_then(|s| s.warning.as_ref());
     let monitor_config = MonitorConfig {
         watch: Watch::from(scenario.monitor()),
         predict_radius_m: config.predict_radius_m,
         slots,
         handover_slot,
+        warning_threshold: warning.filter(|w| w.feasible).map(|w| w.threshold),
         perturbations: perturbation_plans(scenario, config, metric),
         settle_s: config.settle_s,
         score_frames: config.score_frames,
@@ -322,10 +330,10 @@ pub fn run_experiment(
             }
         })
         .collect();
-    let comparisons = if open_loop {
-        &[][..]
-    } else {
-        &[Handover::Never, Handover::Oracle][..]
+    let comparisons = match (open_loop, warning) {
+        (true, _) => &[][..],
+        (false, None) => &[Handover::Never, Handover::Oracle][..],
+        (false, Some(_)) => &[Handover::Never, Handover::Oracle, Handover::Tiered][..],
     };
     for &handover in comparisons {
         let mut monitor = Monitor::new(predictor, monitor_config.clone()).perceiving(scenario);

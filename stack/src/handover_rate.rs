@@ -1,5 +1,6 @@
-//! False-handover rates measured on runs, and the system-level threshold of one
-//! detector ([`crate::system_calibration`] finds them).
+//! False-handover rates measured on runs, and the system-level thresholds of one
+//! detector, its alarm's and its warning's ([`crate::system_calibration`] finds
+//! them).
 
 use detector::DetectorKind;
 use serde::{Deserialize, Serialize};
@@ -66,5 +67,24 @@ pub struct SystemThreshold {
     /// The rate on the calibration runs.
     pub calibration: MeasuredRate,
     /// The rate on held-out runs.
+    pub validation: MeasuredRate,
+    /// The warning threshold of tiered alarms, calibrated on the same runs to
+    /// its own (higher) rate, when one is asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warning: Option<WarningThreshold>,
+}
+
+/// A warning threshold: the first time the largest statistic over the watched
+/// agents reaches it comes at the warning's target rate in in-distribution
+/// runs (a rate of first warnings, like that of first alarms).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WarningThreshold {
+    /// The threshold (at most the alarm's).
+    pub threshold: f64,
+    /// Whether the statistic can reach it at all.
+    pub feasible: bool,
+    /// The rate of first warnings on the calibration runs.
+    pub calibration: MeasuredRate,
+    /// The same on held-out runs.
     pub validation: MeasuredRate,
 }

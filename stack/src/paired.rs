@@ -89,7 +89,19 @@ pub fn paired_outcomes(runs: &[Paired], seed: u64) -> PairedOutcomes {
     }
 }
 
-fn difference(runs: &[Paired], a: usize, b: usize, rng: &mut Pcg64) -> PairedDifference {
+/// Policy `0` against policy `1` of `runs` (whether each had a collision, run by
+/// run: the tiered policy against the plain monitor, say), with a bootstrap
+/// interval drawn from `seed`.
+pub fn paired_difference(runs: &[[bool; 2]], seed: u64) -> PairedDifference {
+    difference(runs, 0, 1, &mut Pcg64::seed_from_u64(seed))
+}
+
+fn difference<const N: usize>(
+    runs: &[[bool; N]],
+    a: usize,
+    b: usize,
+    rng: &mut Pcg64,
+) -> PairedDifference {
     let only = |x: usize, y: usize| runs.iter().filter(|r| r[x] && !r[y]).count() as u64;
     let (only_a, only_b) = (only(a, b), only(b, a));
     let n = runs.len() as u64;
@@ -201,6 +213,11 @@ mod tests {
             (lo - 0.040).abs() < 0.012 && (hi - 0.160).abs() < 0.012,
             "{lo} {hi}"
         );
+        // Any two policies compare alike.
+        let pairs: Vec<[bool; 2]> = runs.iter().map(|r| [r[0], r[1]]).collect();
+        let two = paired_difference(&pairs, 7);
+        assert_eq!((two.only_a, two.only_b), (30, 10));
+        assert_eq!(two.p_value, d.p_value);
         // Every run discordant one way: no spread.
         let all = paired_outcomes(&[[true, false, false]; 50], 7).monitor_vs_none;
         assert_eq!(all.ci95, (1.0, 1.0));

@@ -174,12 +174,25 @@ pub fn limits_of(
 }
 
 /// Whether the settings of `config` fit `scenario`: no more frames scored than it
-/// predicts (`score_frames` at most its `future_frames`).
+/// predicts (`score_frames` at most its `future_frames`), and a warning more often
+/// than the handover (an MTFA in frames converts at its frame step).
 ///
 /// # Errors
 /// The setting that does not fit, by key and flag, with the scenario's value.
 pub fn check_fits(config: &RunConfig, scenario: &Scenario) -> anyhow::Result<()> {
     let future_frames = scenario.sampling().future_frames;
+    let handover_h = config.mtfa_hours(scenario.sampling().frame_step_s);
+    if let Some(w) = config
+        .options()
+        .warning_mtfa_hours
+        .filter(|&w| w >= handover_h)
+    {
+        bail!(
+            "warning_mtfa_hours (--warning-mtfa-hours): a warning must come more often than \
+             the handover: its MTFA must be shorter than the handover's {handover_h:.4} h, got \
+             {w} h"
+        );
+    }
     if let Some(k) = config.options().score_frames.filter(|&k| k > future_frames) {
         bail!(
             "score_frames (--score-frames): scenario `{}` predicts {future_frames} frames \
@@ -464,10 +477,16 @@ impl Plan {
             None => format!("{hours} h of {} driving", refs.id.name()),
         };
         stage(format!(
-            "calibrating the handover at system level on {basis}"
+            "calibrating the {} at system level on {basis}",
+            if o.warning_mtfa_hours.is_some() {
+                "handover and the warning"
+            } else {
+                "handover"
+            }
         ));
         let target = SystemSpec {
             per_hour: 1.0 / config.mtfa_hours(scenario.sampling().frame_step_s),
+            warning_per_hour: config.warning_per_hour(),
             hours,
             validation_hours: o.validation_hours,
             first_seed: SYSTEM_SEED,

@@ -47,6 +47,8 @@ pub struct RunInfo {
     pub slots: Vec<SlotInfo>,
     /// Index of the slot whose alarm hands control over.
     pub handover_slot: Option<usize>,
+    /// The warning threshold of that slot (tiered alarms), if any.
+    pub warning_threshold: Option<f64>,
     /// Lane centre lines of the road, if the backend knows them.
     pub road: Vec<Vec<Vec2>>,
 }
@@ -63,6 +65,9 @@ pub enum Event {
         /// Its kind.
         kind: &'static str,
     },
+    /// The handover detector reached its warning threshold (tiered alarms):
+    /// under the tiered policy the automated driver turns cautious.
+    Warning,
     /// The handover detector raised its alarm (or the oracle fired at the onset).
     Alarm,
     /// The human-driver model took control at the end of the takeover window.

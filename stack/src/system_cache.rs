@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use crate::handover_rate::SystemThreshold;
 
 /// Bumped when what a cache file holds changes.
-const FORMAT: &str = "oodwatch-system-calibration-1";
+const FORMAT: &str = "oodwatch-system-calibration-2";
 
 /// A folder of cached system-level calibrations.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -156,6 +156,7 @@ mod tests {
             feasible: true,
             calibration: MeasuredRate::of(90, 100.0),
             validation: MeasuredRate::of(20, 25.0),
+            warning: None,
         }];
         let k = key(&["a", "b"]);
         assert_eq!(cache.get(&k), None);

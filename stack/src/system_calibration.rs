@@ -14,7 +14,9 @@
 //! listening hours (the rate of a Poisson process observed with censoring), and the
 //! threshold is the smallest `h` whose rate is at most the target. Held-out runs
 //! then give the rate the threshold really achieves, with an exact Poisson 95 %
-//! interval.
+//! interval. A warning threshold (tiered alarms) is solved on the same runs for
+//! its own, higher, rate: the statistic is not reset at a warning, so a run's
+//! first warning is its first frame at the lower height.
 //!
 //! A detector whose statistic is bounded (Chi-square's cannot exceed `w (k − 1)`)
 //! may need a threshold above its bound; it is then reported as infeasible: it
@@ -35,7 +37,7 @@ use scenarios::Scenario;
 use serde::Serialize;
 use sim::BackendKind;
 
-pub use crate::handover_rate::{MeasuredRate, SystemThreshold, poisson_ci95};
+pub use crate::handover_rate::{MeasuredRate, SystemThreshold, WarningThreshold, poisson_ci95};
 
 use crate::backends::BackendFactory;
 use crate::closed_loop::closed_loop_in_distribution;
@@ -142,6 +144,9 @@ pub fn statistic_bound(kind: DetectorKind, options: &DetectorOptions) -> Option<
 pub struct SystemSpec {
     /// Target false-handover rate, per hour of listening.
     pub per_hour: f64,
+    /// Target rate of false warnings, per hour of listening (tiered alarms; more
+    /// than `per_hour`), if a warning threshold is wanted.
+    pub warning_per_hour: Option<f64>,
     /// Hours of in-distribution driving to calibrate on.
     pub hours: f64,
     /// Hours of held-out driving to validate on.
@@ -368,12 +373,22 @@ pub fn calibrate_system(
             let h = solve(&on_fit, rule, spec.per_hour);
             let bound = statistic_bound(kind, options);
             let feasible = bound.is_none_or(|b| rule.fires(b, h));
+            let warning = spec.warning_per_hour.map(|per_hour| {
+                let w = solve(&on_fit, rule, per_hour).min(h);
+                WarningThreshold {
+                    threshold: w,
+                    feasible: bound.is_none_or(|b| rule.fires(b, w)),
+                    calibration: rate_at(&on_fit, rule, w),
+                    validation: rate_at(&on_check, rule, w),
+                }
+            });
             SystemThreshold {
                 detector: kind,
                 threshold: h,
                 feasible,
                 calibration: rate_at(&on_fit, rule, h),
                 validation: rate_at(&on_check, rule, h),
+                warning,
             }
         })
         .collect())

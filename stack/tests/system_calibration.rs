@@ -93,8 +93,11 @@ fn system_thresholds_meet_the_target_on_held_out_runs() {
         predictor: &cv as &dyn Predictor,
         experiment: &experiment,
     };
+    // Tiered alarms: a warning three times as often, on the same runs.
+    let warning_per_hour = 3.0 * per_hour;
     let target = SystemSpec {
         per_hour,
+        warning_per_hour: Some(warning_per_hour),
         hours: 20.0,
         validation_hours: 20.0,
         first_seed: 500,
@@ -114,6 +117,31 @@ fn system_thresholds_meet_the_target_on_held_out_runs() {
     let (lo, hi) = mix.validation.ci95_per_hour;
     assert!(lo <= per_hour && per_hour <= hi, "{mix:?}");
     assert!(mix.validation.alarms >= 30, "{mix:?}");
+    // The warning comes lower, at its own rate, borne out on the same held-out runs.
+    let warning = mix.warning.as_ref().unwrap();
+    assert!(
+        warning.feasible && warning.threshold < mix.threshold,
+        "{mix:?}"
+    );
+    assert!(
+        warning.calibration.per_hour <= warning_per_hour,
+        "{warning:?}"
+    );
+    assert!(
+        warning.calibration.alarms > mix.calibration.alarms,
+        "{warning:?}"
+    );
+    let (lo, hi) = warning.validation.ci95_per_hour;
+    assert!(
+        lo <= warning_per_hour && warning_per_hour <= hi,
+        "{warning:?}"
+    );
+    // Never above the alarm's threshold, whatever the detector.
+    let chi = &found[1];
+    assert!(
+        chi.warning.as_ref().unwrap().threshold <= chi.threshold,
+        "{chi:?}"
+    );
 }
 
 #[test]
@@ -126,6 +154,7 @@ fn a_reference_that_scores_nobody_is_refused_rather_than_given_a_zero_threshold(
     let lonely = scenarios::Scenario::from_toml_str(&text, "lonely.toml").unwrap();
     let target = SystemSpec {
         per_hour: 1.0,
+        warning_per_hour: None,
         hours: 0.1,
         validation_hours: 0.1,
         first_seed: 1,
@@ -149,6 +178,7 @@ fn a_reference_whose_runs_end_at_their_onset_still_gets_the_hours_asked() {
     // the rates' hours are the runs' whole listening time.
     let target = SystemSpec {
         per_hour: 1.0,
+        warning_per_hour: None,
         hours: 0.3,
         validation_hours: 0.2,
         first_seed: 1,

@@ -62,6 +62,7 @@ fn the_monitor_never_reads_a_future_frame() {
         predict_radius_m: 80.0,
         slots: Vec::new(),
         handover_slot: None,
+        warning_threshold: None,
         perturbations: Vec::new(),
         settle_s: 0.0,
         score_frames: None,

@@ -4,8 +4,9 @@
 
 use predict::Point;
 
+use super::config::Caution;
 use super::driver::{self, Idm, nearest_predicted};
-use super::junction::{self, Ego, Expected};
+use super::junction::{self, Ego, Expected, GAP_MARGIN_S};
 use super::scene::Scene;
 use crate::monitor::{AgentPrediction, MonitorStep};
 
@@ -39,8 +40,21 @@ impl Automated {
         self.predicted_at = time_s;
     }
 
-    /// The acceleration in `scene`.
-    pub(super) fn accel(&self, scene: &Scene<'_>) -> f64 {
+    /// The acceleration in `scene`, driving with `caution` if given (after a
+    /// warning): a lower desired speed, a longer headway, a wider gap at
+    /// intersections.
+    pub(super) fn accel(&self, scene: &Scene<'_>, caution: Option<&Caution>) -> f64 {
+        let (idm, desired_mps, gap_margin_s) = match caution {
+            None => (self.idm, self.desired_mps, GAP_MARGIN_S),
+            Some(c) => (
+                Idm {
+                    headway_s: self.idm.headway_s * c.headway_factor,
+                    ..self.idm
+                },
+                self.desired_mps * c.speed_factor,
+                c.gap_margin_s,
+            ),
+        };
         let predicted = nearest_predicted(
             &scene.corridor,
             &self.predictions,
@@ -50,16 +64,17 @@ impl Automated {
             scene.ego.speed_mps,
         );
         let lead = driver::nearer(scene.perceived, predicted);
-        let follow = self.idm.accel(scene.ego.speed_mps, self.desired_mps, lead);
+        let follow = idm.accel(scene.ego.speed_mps, desired_mps, lead);
         let Some(crossing) = &scene.junction else {
             return follow;
         };
         let ego = Ego {
             speed_mps: scene.ego.speed_mps,
-            desired_mps: self.desired_mps,
+            desired_mps,
             size: scene.ego_size,
+            gap_margin_s,
         };
-        match junction::hold_at_stop_line(crossing, ego, &self.idm, || self.expected(scene)) {
+        match junction::hold_at_stop_line(crossing, ego, &idm, || self.expected(scene)) {
             Some(stop) => follow.min(stop),
             None => follow,
         }

@@ -5,6 +5,31 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
 
 use super::driver::Idm;
+use super::junction::GAP_MARGIN_S;
+
+/// How the automated driver drives once the monitor has warned (the tiered
+/// policy): more slowly, further behind its leader and only through wider gaps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Caution {
+    /// Its desired speed, as a share of the usual.
+    pub speed_factor: f64,
+    /// Its time headway, as a multiple of the usual.
+    pub headway_factor: f64,
+    /// The time it keeps, at an intersection, between itself and another road
+    /// user on the same spot (the usual is [`GAP_MARGIN_S`]).
+    pub gap_margin_s: f64,
+}
+
+impl Default for Caution {
+    /// 80 % of the desired speed, half as much headway again, twice the gap.
+    fn default() -> Self {
+        Self {
+            speed_factor: 0.8,
+            headway_factor: 1.5,
+            gap_margin_s: 2.0 * GAP_MARGIN_S,
+        }
+    }
+}
 
 /// Settings of the closed loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +55,8 @@ pub struct LoopConfig {
     pub corridor_length_m: f64,
     /// Lateral margin of the corridor on each side of the ego.
     pub corridor_margin_m: f64,
+    /// The automated driver's caution after a warning (the tiered policy).
+    pub caution: Caution,
 }
 
 /// Random stream of the takeover times, apart from the world's.
@@ -66,6 +93,7 @@ impl Default for LoopConfig {
             degraded_s: 5.0,
             corridor_length_m: 80.0,
             corridor_margin_m: 0.3,
+            caution: Caution::default(),
         }
     }
 }

@@ -5,7 +5,7 @@
 //! pass each point of its way through the box if it went now (accelerating to the
 //! box's speed limit). It goes only if no other road user is expected on that way
 //! from [`GAP_MARGIN_S`] before the ego reaches the spot until [`GAP_MARGIN_S`] after
-//! it has left it (the native drivers' own margin); otherwise it stops at the line
+//! it has left it (the native drivers' own margin; a cautious ego keeps more); otherwise it stops at the line
 //! and asks again on the next step. Road users moving along the ego's way (a car
 //! ahead on the same route) are left to car following. Once it could no longer stop
 //! comfortably, it is committed and drives through.
@@ -62,6 +62,9 @@ pub struct Ego {
     pub desired_mps: f64,
     /// Its body.
     pub size: Size,
+    /// The time it keeps between itself and another road user on the same spot
+    /// ([`GAP_MARGIN_S`], more when cautious).
+    pub gap_margin_s: f64,
 }
 
 /// The acceleration that stops the ego at the stop line of `junction`, when it
@@ -85,7 +88,8 @@ pub fn hold_at_stop_line(
     // When the ego's front reaches, and its rear leaves, arc `u` of its way.
     let front_at = |u: f64| earliest_time_s(d + u, v, idm.accel_mps2, v_max);
     let rear_at = |u: f64| earliest_time_s(d + u + ego.size.length_m, v, idm.accel_mps2, v_max);
-    let until_s = rear_at(way.length_m) + GAP_MARGIN_S;
+    let margin_s = ego.gap_margin_s;
+    let until_s = rear_at(way.length_m) + margin_s;
     let conflict = others().iter().any(|o| {
         samples(&o.positions, until_s).any(|(t, p, velocity)| {
             let Some((u, tangent)) = way.locate(p, (ego.size.width_m + o.size.width_m) / 2.0)
@@ -98,8 +102,8 @@ pub fn hold_at_stop_line(
                 return false;
             }
             let half = o.size.length_m / 2.0;
-            let enter = front_at(u - half) - GAP_MARGIN_S;
-            let leave = rear_at(u + half) + GAP_MARGIN_S;
+            let enter = front_at(u - half) - margin_s;
+            let leave = rear_at(u + half) + margin_s;
             (enter..=leave).contains(&t)
         })
     });
@@ -211,6 +215,7 @@ mod tests {
             speed_mps: 5.0,
             desired_mps: 12.0,
             size: CAR,
+            gap_margin_s: GAP_MARGIN_S,
         }
     }
 
@@ -241,6 +246,30 @@ mod tests {
         assert!(
             hold_at_stop_line(&junction(), ego(), &idm(), || vec![crossing(200.0, 5.0)]).is_none()
         );
+    }
+
+    #[test]
+    fn a_wider_margin_waits_for_gaps_the_usual_one_takes_and_never_the_other_way() {
+        let cautious = Ego {
+            gap_margin_s: 2.0 * GAP_MARGIN_S,
+            ..ego()
+        };
+        let (mut only_cautious, mut only_usual) = (0, 0);
+        for start in (10..=120).map(f64::from) {
+            let holds = |e: Ego| {
+                hold_at_stop_line(&junction(), e, &idm(), || vec![crossing(start, 10.0)]).is_some()
+            };
+            match (holds(ego()), holds(cautious)) {
+                (false, true) => only_cautious += 1,
+                (true, false) => only_usual += 1,
+                _ => {}
+            }
+        }
+        assert!(
+            only_cautious > 0,
+            "the wider margin never made a difference"
+        );
+        assert_eq!(only_usual, 0);
     }
 
     #[test]

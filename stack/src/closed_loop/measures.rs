@@ -30,6 +30,8 @@ pub(super) struct Measures {
     pub(super) hard_brakes: u32,
     braking_hard: bool,
     pub(super) max_decel_mps2: f64,
+    /// Distance the ego has driven.
+    pub(super) distance_m: f64,
 }
 
 impl Measures {
@@ -51,6 +53,7 @@ impl Measures {
             hard_brakes: 0,
             braking_hard: false,
             max_decel_mps2: 0.0,
+            distance_m: 0.0,
         }
     }
 
@@ -62,6 +65,7 @@ impl Measures {
             self.decel(-self.last_accel_mps2, t, recorder);
         }
         self.previous_speed = Some(ego.speed_mps);
+        self.distance_m += ego.speed_mps * self.step_s;
         if let Some((gap, lead_mps)) = scene.perceived
             && ego.speed_mps > lead_mps
         {

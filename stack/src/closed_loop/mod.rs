@@ -3,8 +3,9 @@
 //! occupancy of its way); an alarm starts a takeover transition (the automated
 //! driver keeps control for a takeover time drawn per run), then the human-driver
 //! model drives: the simulator's own driver logic on true states, seeing the car
-//! ahead one reaction time late, later still right after the takeover. Outcomes
-//! are measured along the way.
+//! ahead one reaction time late, later still right after the takeover. Under the
+//! tiered policy a warning before the alarm (a lower threshold) makes the
+//! automated driver cautious ([`Caution`]). Outcomes are measured along the way.
 //!
 //! The run is the skeleton shared with the open loop, with this loop's policy:
 //! each step, the control state from the alarm, the acceleration of the driver in
@@ -33,7 +34,7 @@ use policy::ClosedLoop;
 
 pub use crate::control::{Control, Handover};
 pub use crate::stepping::LoopError;
-pub use config::LoopConfig;
+pub use config::{Caution, LoopConfig};
 pub use measures::SEVERE_TTC_S;
 pub use outcome::{HAZARD_LEAD_S, Outcome, before_onset};
 

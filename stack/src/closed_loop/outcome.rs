@@ -53,6 +53,18 @@ pub struct Outcome {
     /// Whether the handover came during in-distribution driving (before the onset,
     /// or in a scenario with none).
     pub false_handover: bool,
+    /// The monitor's first warning in this run (`None` without a warning
+    /// threshold, or with no warning); only the tiered policy acts on it.
+    #[serde(default)]
+    pub warning_s: Option<f64>,
+    /// Time the automated driver drove cautiously after a warning (the tiered
+    /// policy; 0 under the others).
+    #[serde(default)]
+    pub cautious_s: f64,
+    /// Distance the ego drove: what caution costs in progress. Files written
+    /// before it was recorded read as 0.
+    #[serde(default)]
+    pub distance_m: f64,
     /// Simulated time.
     pub duration_s: f64,
 }

@@ -15,7 +15,7 @@ use super::scene::Scene;
 use super::takeover::Takeover;
 use crate::control::{Control, Handover};
 use crate::monitor::MonitorStep;
-use crate::record::Recorder;
+use crate::record::{Event, Recorder};
 use crate::stepping::{LoopError, Policy};
 
 /// The state of a closed-loop run.
@@ -32,6 +32,11 @@ pub(super) struct ClosedLoop {
     measures: Measures,
     /// Whether the run ends at the onset.
     until_onset: bool,
+    /// The monitor's first warning.
+    warning_s: Option<f64>,
+    /// Time driven cautiously so far.
+    cautious_s: f64,
+    step_s: f64,
 }
 
 impl ClosedLoop {
@@ -65,6 +70,9 @@ impl ClosedLoop {
                 sim::network::junction_half_size_m(&simulated.road),
             ),
             until_onset: false,
+            warning_s: None,
+            cautious_s: 0.0,
+            step_s,
         }
     }
 
@@ -98,6 +106,9 @@ impl ClosedLoop {
             takeover_s: self.takeover.takeover_s,
             onset_s,
             false_handover: before_onset(alarm_s, onset_s),
+            warning_s: self.warning_s,
+            cautious_s: self.cautious_s,
+            distance_m: m.distance_m,
             duration_s: self.duration_s,
         }
     }
@@ -118,6 +129,10 @@ impl Policy for ClosedLoop {
 
     fn observed(&mut self, time_s: f64, step: &MonitorStep, recorder: &mut dyn Recorder) {
         self.automated.observed(time_s, step);
+        if step.warning && self.warning_s.is_none() {
+            self.warning_s = Some(time_s);
+            recorder.event(time_s, &Event::Warning);
+        }
         self.takeover
             .observed(time_s, step.handover_alarm, recorder);
     }
@@ -140,11 +155,20 @@ impl Policy for ClosedLoop {
             Control::Automated | Control::Takeover => backend.ego_junction(),
         };
         let scene = Scene::new(frame, self.ego_size, &self.config, &sizes, junction)?;
+        // Under the tiered policy, from the warning on (and through the takeover
+        // window) the automated driver is cautious.
+        let caution = (self.handover == Handover::Tiered && self.warning_s.is_some())
+            .then_some(&self.config.caution);
         let command = match (control, self.takeover.human_from_s) {
             (Control::Human, Some(since_s)) => self.human.command(scene.time_s, since_s),
-            _ => EgoCommand::Acceleration {
-                accel_mps2: self.automated.accel(&scene),
-            },
+            _ => {
+                if caution.is_some() {
+                    self.cautious_s += self.step_s;
+                }
+                EgoCommand::Acceleration {
+                    accel_mps2: self.automated.accel(&scene, caution),
+                }
+            }
         };
         let accel = match command {
             EgoCommand::Acceleration { accel_mps2 } => accel_mps2,

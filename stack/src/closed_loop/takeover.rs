@@ -31,15 +31,15 @@ impl Takeover {
         }
     }
 
-    /// Takes the monitor frame at `time_s`: under the monitor policy, the first
-    /// `handover_alarm` is the alarm, reported.
+    /// Takes the monitor frame at `time_s`: under the monitor and the tiered
+    /// policies, the first `handover_alarm` is the alarm, reported.
     pub(super) fn observed(
         &mut self,
         time_s: f64,
         handover_alarm: bool,
         recorder: &mut dyn Recorder,
     ) {
-        if self.handover == Handover::Monitor && handover_alarm && self.alarm.is_none() {
+        if self.handover.on_alarm() && handover_alarm && self.alarm.is_none() {
             self.alarm = Some((time_s, self.frames));
             recorder.event(time_s, &Event::Alarm);
         }

@@ -61,6 +61,10 @@ pub struct MonitorConfig {
     pub slots: Vec<DetectorSlot>,
     /// Index of the slot whose alarm counts as the monitor's alarm (the handover).
     pub handover_slot: Option<usize>,
+    /// A warning threshold of the handover slot (below its alarm threshold): the
+    /// first frame on which a statistic of that slot fires at it is the
+    /// monitor's warning (tiered alarms; `None`: no warning).
+    pub warning_threshold: Option<f64>,
     /// Perturbations to execute.
     pub perturbations: Vec<PerturbationPlan>,
     /// Scores before this time are reported but not fed to the detectors: traffic
@@ -83,6 +87,7 @@ impl MonitorConfig {
             predict_radius_m: 0.0,
             slots: Vec::new(),
             handover_slot: None,
+            warning_threshold: None,
             perturbations: Vec::new(),
             settle_s,
             score_frames: None,

@@ -1,7 +1,8 @@
 //! Detection: once the monitor has settled, a scored prediction's errors feed
 //! every detector slot of its track, or, with [`Fusion::Sum`], each slot's one
 //! detector of the scene; the first alarm of each slot is kept, and that of the
-//! handover slot is the monitor's alarm.
+//! handover slot is the monitor's alarm, and the first time a statistic of that
+//! slot reaches the warning threshold (if one is set), its warning.
 //!
 //! A frame's errors go in together: each slot's detector first prepares the
 //! errors of every track scored on the frame at once (the CUSUMs' log-likelihood
@@ -29,6 +30,8 @@ pub(super) type FirstAlarm = Option<(u64, f64)>;
 pub(super) struct Alarms {
     /// The handover slot's.
     pub(super) handover: FirstAlarm,
+    /// The handover slot's first statistic at the warning threshold.
+    pub(super) warning: FirstAlarm,
     /// Each slot's, in slot order.
     pub(super) slots: Vec<FirstAlarm>,
     /// The frame's errors of one metric, and each slot's prepared observations
@@ -49,6 +52,7 @@ impl Alarms {
         };
         Self {
             handover: None,
+            warning: None,
             slots: vec![None; slots],
             values: Vec::new(),
             prepared: vec![Vec::new(); slots],
@@ -57,15 +61,25 @@ impl Alarms {
     }
 
     /// Keeps `alarm` on `slot` at `at` if it is the slot's first (and, on the
-    /// handover slot, the monitor's, flagged on `step`).
+    /// handover slot, the monitor's, flagged on `step`); on the handover slot, a
+    /// `statistic` at the warning threshold is the monitor's warning if it is the
+    /// first.
     fn note(
         &mut self,
         slot: usize,
-        alarm: bool,
+        (statistic, alarm): (f64, bool),
         at: (u64, f64),
         config: &MonitorConfig,
         step: &mut MonitorStep,
     ) {
+        if Some(slot) == config.handover_slot
+            && self.warning.is_none()
+            && let Some(w) = config.warning_threshold
+            && (alarm || config.slots[slot].detector.alarm_rule().fires(statistic, w))
+        {
+            self.warning = Some(at);
+            step.warning = true;
+        }
         if !alarm {
             return;
         }
@@ -118,7 +132,7 @@ impl Alarms {
                     statistic: s.statistic,
                     alarm: s.alarm,
                 });
-                self.note(slot, s.alarm, at, config, step);
+                self.note(slot, (s.statistic, s.alarm), at, config, step);
             }
         }
     }
@@ -154,7 +168,7 @@ impl Alarms {
                 statistic,
                 alarm,
             });
-            self.note(slot, alarm, at, config, step);
+            self.note(slot, (statistic, alarm), at, config, step);
         }
     }
 }

@@ -115,6 +115,12 @@ impl<'p> Monitor<'p> {
         self.alarms.handover
     }
 
+    /// The frame and time of the monitor's first warning, if any yet (with a
+    /// [`MonitorConfig::warning_threshold`]).
+    pub fn first_warning(&self) -> Option<(u64, f64)> {
+        self.alarms.warning
+    }
+
     /// The frame and time of each slot's first alarm, in slot order.
     pub fn slot_alarms(&self) -> &[Option<(u64, f64)>] {
         &self.alarms.slots

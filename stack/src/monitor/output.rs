@@ -59,6 +59,9 @@ pub struct MonitorStep {
     pub updates: Vec<Update>,
     /// Whether the handover slot raised its first alarm on this frame.
     pub handover_alarm: bool,
+    /// Whether the handover slot reached the warning threshold for the first
+    /// time on this frame ([`MonitorConfig::warning_threshold`](super::MonitorConfig::warning_threshold)).
+    pub warning: bool,
 }
 
 impl MonitorStep {
@@ -74,5 +77,6 @@ impl MonitorStep {
         self.frame = frame;
         self.time_s = time_s;
         self.handover_alarm = false;
+        self.warning = false;
     }
 }

@@ -51,6 +51,7 @@ pub(super) fn run_info<B: TrafficBackend + ?Sized>(
             })
             .collect(),
         handover_slot: watched.handover_slot,
+        warning_threshold: watched.warning_threshold,
         road: {
             let lines = backend.lane_lines();
             if lines.is_empty() {
