@@ -92,6 +92,7 @@ impl ChiSquare {
 }
 
 impl Detector for ChiSquare {
+    #[inline]
     fn update(&mut self, e: f64) -> Step {
         if !e.is_finite() {
             self.skipped += 1;

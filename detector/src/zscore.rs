@@ -22,6 +22,8 @@ use crate::{AlarmRule, Detector, DetectorError, Step};
 pub struct ZScore {
     window: Ring<f64>,
     w: usize,
+    /// `1 / w`, computed once.
+    inv_w: f64,
     threshold: f64,
     statistic: f64,
     skipped: u64,
@@ -45,6 +47,7 @@ impl ZScore {
         Ok(Self {
             window: Ring::new(w),
             w,
+            inv_w: 1.0 / w as f64,
             threshold,
             statistic: 0.0,
             skipped: 0,
@@ -63,7 +66,7 @@ impl ZScore {
     fn score(&self, e: f64) -> f64 {
         // Products with 1/w, not quotients by w: the two divisions would stand in
         // line before the square root.
-        let inv_n = 1.0 / self.w as f64;
+        let inv_n = self.inv_w;
         let mean = self.sum * inv_n;
         let var = (self.sum_sq * inv_n - mean * mean).max(0.0);
         let d = (e - self.origin - mean).abs();
@@ -89,6 +92,7 @@ impl ZScore {
 }
 
 impl Detector for ZScore {
+    #[inline]
     fn update(&mut self, e: f64) -> Step {
         if !e.is_finite() {
             self.skipped += 1;

@@ -48,6 +48,8 @@ pub struct Tracker {
     agents: Vec<AgentNoise>,
     next: Vec<AgentNoise>,
     observed: Frame,
+    /// Whether heading and speed are left true (see [`Tracker::positions_only`]).
+    positions_only: bool,
 }
 
 impl Tracker {
@@ -69,6 +71,20 @@ impl Tracker {
             agents: Vec::new(),
             next: Vec::new(),
             observed: Frame::default(),
+            positions_only: false,
+        }
+    }
+
+    /// The same tracker for a consumer that reads observed positions only (the
+    /// monitor): the observed states keep the true heading and speed instead of
+    /// estimating them from the noisy track, which costs a square root and an
+    /// arc tangent per agent and frame. Positions, and the random stream, are
+    /// those of [`observe`](Self::observe) without it.
+    #[must_use]
+    pub fn positions_only(self) -> Self {
+        Tracker {
+            positions_only: true,
+            ..self
         }
     }
 
@@ -168,7 +184,7 @@ impl Tracker {
             y_m: p.1,
             ..*a
         };
-        if let Some((x0, y0)) = last {
+        if let Some((x0, y0)) = last.filter(|_| !self.positions_only) {
             let (dx, dy) = (p.0 - x0, p.1 - y0);
             let d = dx.hypot(dy);
             o.speed_mps = d / self.frame_step_s;
@@ -273,6 +289,25 @@ mod tests {
         );
         assert!((b.agents[1].speed_mps - dx.hypot(dy) / 0.5).abs() < 1e-12);
         assert!((b.agents[1].heading_rad - dy.atan2(dx)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_positions_only_tracker_observes_the_same_positions_with_the_true_motion() {
+        let model = noisy(0.3, 1.0, 0.1);
+        let (mut full, mut bare) = (
+            Tracker::with_model(model, 5, 0.5),
+            Tracker::with_model(model, 5, 0.5).positions_only(),
+        );
+        for k in 0..20 {
+            let truth = frame(k, &[(0, 5.0 * k as f64), (1, 10.0 + 6.0 * k as f64)]);
+            let (a, b) = (full.observe(&truth).clone(), bare.observe(&truth).clone());
+            assert_eq!(a.agents.len(), b.agents.len());
+            for (x, y) in a.agents.iter().zip(&b.agents) {
+                assert_eq!((x.id, x.x_m, x.y_m), (y.id, y.x_m, y.y_m));
+                let t = truth.agent(y.id).unwrap();
+                assert_eq!((y.speed_mps, y.heading_rad), (t.speed_mps, t.heading_rad));
+            }
+        }
     }
 
     #[test]

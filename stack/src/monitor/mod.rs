@@ -98,7 +98,8 @@ impl<'p> Monitor<'p> {
     /// positions as the model says. Without this, the monitor sees the true states.
     #[must_use]
     pub fn perceiving(mut self, scenario: &Scenario) -> Self {
-        let tracker = Tracker::new(scenario);
+        // The tracks keep positions only: the tracker need not estimate motion.
+        let tracker = Tracker::new(scenario).positions_only();
         self.score_truth =
             !tracker.is_exact() && tracker.model().score_against == ScoreAgainst::Truth;
         self.tracker = (!tracker.is_exact()).then_some(tracker);
