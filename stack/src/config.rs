@@ -477,7 +477,8 @@ mod tests {
             bad(|o| o.warning_mtfa_hours = Some(0.0)),
             "warning_mtfa_hours"
         );
-        // No more often than the handover's (1 h by default, 0.1 h here).
+        // A warning comes more often than the handover: its MTFA is shorter (than
+        // 1 h by default, 0.1 h here).
         assert_eq!(
             bad(|o| o.warning_mtfa_hours = Some(1.0)),
             "warning_mtfa_hours"

@@ -5,10 +5,11 @@
 //! pass each point of its way through the box if it went now (accelerating to the
 //! box's speed limit). It goes only if no other road user is expected on that way
 //! from [`GAP_MARGIN_S`] before the ego reaches the spot until [`GAP_MARGIN_S`] after
-//! it has left it (the native drivers' own margin; a cautious ego keeps more); otherwise it stops at the line
-//! and asks again on the next step. Road users moving along the ego's way (a car
-//! ahead on the same route) are left to car following. Once it could no longer stop
-//! comfortably, it is committed and drives through.
+//! it has left it (the native drivers' own margin; a cautious ego keeps more);
+//! otherwise it stops at the line and asks again on the next step. Road users
+//! moving along the ego's way (a car ahead on the same route) are left to car
+//! following. Once it could no longer stop comfortably, it is committed and drives
+//! through.
 //!
 //! Where the others will be comes from the monitored predictor for the agents it
 //! predicts, and from constant velocity on true states for the others. A predictor
