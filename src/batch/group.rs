@@ -1,5 +1,6 @@
 //! What the summaries and the batch figure share about a group of runs: its key,
-//! its sweep point as a cell, and the seed of its bootstrap intervals.
+//! its sweep point as a cell, the head and the first cells of a table with a row
+//! per group, and the seed of its bootstrap intervals.
 
 /// Seed of the bootstrap intervals of the paired outcomes.
 pub(super) const BOOTSTRAP_SEED: u64 = 20_241_215;
@@ -16,4 +17,55 @@ pub(super) fn point_cell(parameters: &[String], values: &[String]) -> String {
         .map(|(k, v)| format!("{k}={v}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// The head of a markdown table with a row per group: a `point` column in a sweep
+/// (when `parameters` is not empty), the group's scenario, predictor and handover
+/// detector, then `columns`; with its separator line.
+pub(super) fn table_head(parameters: &[String], columns: &[&str]) -> String {
+    let point = (!parameters.is_empty()).then_some("point");
+    let cells: Vec<&str> = point
+        .into_iter()
+        .chain(["scenario", "predictor", "handover"])
+        .chain(columns.iter().copied())
+        .collect();
+    format!(
+        "| {} |\n{}|\n",
+        cells.join(" | "),
+        "|---".repeat(cells.len())
+    )
+}
+
+/// The first cells of the row of the group `key`, as [`table_head`] heads them
+/// (`| point | scenario | predictor | handover `): the row's own cells follow,
+/// each starting with `| `.
+pub(super) fn row_start(parameters: &[String], key: &GroupKey) -> String {
+    let (values, scenario, predictor, handover) = key;
+    let point = if parameters.is_empty() {
+        String::new()
+    } else {
+        format!("| {} ", point_cell(parameters, values))
+    };
+    format!("{point}| {scenario} | {predictor} | {handover} ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn heads_and_rows_line_up_with_and_without_a_sweep() {
+        let key: GroupKey = (vec!["2.5".into()], "s".into(), "cv".into(), "mix".into());
+        assert_eq!(
+            table_head(&[], &["runs"]),
+            "| scenario | predictor | handover | runs |\n|---|---|---|---|\n"
+        );
+        assert_eq!(row_start(&[], &key), "| s | cv | mix ");
+        let swept = ["takeover_s".to_owned()];
+        assert_eq!(
+            table_head(&swept, &["runs"]),
+            "| point | scenario | predictor | handover | runs |\n|---|---|---|---|---|\n"
+        );
+        assert_eq!(row_start(&swept, &key), "| takeover_s=2.5 | s | cv | mix ");
+    }
 }

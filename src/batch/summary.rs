@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use stack::system_calibration::MeasuredRate;
 
 use super::atomic::write_atomic;
-use super::group::{BOOTSTRAP_SEED, GroupKey, point_cell};
+use super::group::{BOOTSTRAP_SEED, GroupKey, row_start, table_head};
 use super::record::{optional_cell, read_all};
 use super::row::{Row, Severity, quantile, sorted_delays};
 
@@ -39,7 +39,6 @@ const CSV_HEADER: [&str; 17] = [
 /// The paired-outcomes table of the closed-loop groups: runs with a collision per
 /// policy, and the monitor's and the oracle's handover against none, run by run.
 fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
-    let sweep = !parameters.is_empty();
     let mut md = String::from(
         "\nPaired outcomes (the same seeds under each policy): runs with a collision, and each \
          handover against none — the change in the share of runs with a collision, its \
@@ -47,10 +46,16 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
          this policy / only none); a difference resting on no discordant run tests nothing.\n\n\
 ",
     );
-    md.push_str(if sweep { "| point " } else { "" });
-    md.push_str("| scenario | predictor | handover | runs | runs with a collision monitor / none / oracle | monitor − none | oracle − none | share of the oracle's benefit recovered |\n");
-    md.push_str(if sweep { "|---" } else { "" });
-    md.push_str("|---|---|---|---|---|---|---|---|\n");
+    md.push_str(&table_head(
+        parameters,
+        &[
+            "runs",
+            "runs with a collision monitor / none / oracle",
+            "monitor − none",
+            "oracle − none",
+            "share of the oracle's benefit recovered",
+        ],
+    ));
     let diff = |d: &stack::paired::PairedDifference| {
         let p = if d.p_value < 1e-3 {
             format!("{:.1e}", d.p_value)
@@ -62,7 +67,7 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
             d.difference, d.ci95.0, d.ci95.1, d.only_a, d.only_b
         )
     };
-    for ((values, scenario, predictor, handover), rs) in groups {
+    for (key, rs) in groups {
         let runs: Vec<stack::paired::Paired> = rs
             .iter()
             .filter_map(|r| r.outcomes)
@@ -73,11 +78,9 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
         }
         let p = stack::paired::paired_outcomes(&runs, BOOTSTRAP_SEED);
         let [m, n, o] = p.with_collision;
-        if sweep {
-            md.push_str(&format!("| {} ", point_cell(parameters, values)));
-        }
+        md.push_str(&row_start(parameters, key));
         md.push_str(&format!(
-            "| {scenario} | {predictor} | {handover} | {} | {m} / {n} / {o} | {} | {} | {} |\n",
+            "| {} | {m} / {n} / {o} | {} | {} | {} |\n",
             p.runs,
             diff(&p.monitor_vs_none),
             diff(&p.oracle_vs_none),
@@ -93,7 +96,6 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
 /// below 1.5 s, and the runs with a post-encroachment time below 1.5 s.
 fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
     let severe = stack::closed_loop::SEVERE_TTC_S;
-    let sweep = !parameters.is_empty();
     let mut md = format!(
         "\nConflicts (the same seeds under each policy), monitor / none / oracle: the mean \
          time per run with a time-to-collision below {severe} s, the runs whose \
@@ -101,13 +103,15 @@ fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>)
          below {severe} s with a road user whose path crossed the ego's in an intersection \
          (– on roads without one).\n\n"
     );
-    md.push_str(if sweep { "| point " } else { "" });
-    md.push_str(&format!(
-        "| scenario | predictor | handover | runs | time below TTC {severe} s per run (s) | runs with TTC below {severe} s | runs with PET below {severe} s |\n"
-    ));
-    md.push_str(if sweep { "|---" } else { "" });
-    md.push_str("|---|---|---|---|---|---|---|\n");
-    for ((values, scenario, predictor, handover), rs) in groups {
+    let columns = [
+        format!("time below TTC {severe} s per run (s)"),
+        format!("runs with TTC below {severe} s"),
+        format!("runs with PET below {severe} s"),
+    ];
+    let mut head = vec!["runs"];
+    head.extend(columns.iter().map(String::as_str));
+    md.push_str(&table_head(parameters, &head));
+    for (key, rs) in groups {
         let runs: Vec<&[Severity; 3]> = rs.iter().filter_map(|r| r.severity.as_ref()).collect();
         if runs.is_empty() {
             continue;
@@ -131,11 +135,9 @@ fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>)
                 .join(" / ")
         };
         let has_box = runs.iter().any(|r| r.iter().any(|s| s.min_pet_s.is_some()));
-        if sweep {
-            md.push_str(&format!("| {} ", point_cell(parameters, values)));
-        }
+        md.push_str(&row_start(parameters, key));
         md.push_str(&format!(
-            "| {scenario} | {predictor} | {handover} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} |\n",
             runs.len(),
             mean_below,
             count(|s| s.min_ttc_s),
@@ -224,17 +226,20 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
             .or_default()
             .push(r);
     }
-    let sweep = !parameters.is_empty();
-    let mut md = String::from(if sweep { "| point " } else { "" });
-    md.push_str(
-        "| scenario | predictor | handover | runs | detected | delay median (s) | delay p10–p90 (s) | false handovers / h of listening (95 % CI) | collisions monitor / none / oracle | hard brakes monitor / none / oracle |\n",
+    let mut md = table_head(
+        parameters,
+        &[
+            "runs",
+            "detected",
+            "delay median (s)",
+            "delay p10–p90 (s)",
+            "false handovers / h of listening (95 % CI)",
+            "collisions monitor / none / oracle",
+            "hard brakes monitor / none / oracle",
+        ],
     );
-    md.push_str(if sweep { "|---" } else { "" });
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
-    for ((values, scenario, predictor, handover), rs) in &groups {
-        if sweep {
-            md.push_str(&format!("| {} ", point_cell(parameters, values)));
-        }
+    for (key, rs) in &groups {
+        md.push_str(&row_start(parameters, key));
         let delays = sorted_delays(rs.iter().copied());
         // Exposure: in-distribution listening time, from the settling time to
         // the onset (or the end), or to a false handover, which ends listening.
@@ -260,7 +265,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
         };
         let fmt = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |x| format!("{x:.1}"));
         md.push_str(&format!(
-            "| {scenario} | {predictor} | {handover} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             rs.len(),
             delays.len(),
             fmt(quantile(&delays, 0.5)),

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use stack::paired::paired_difference;
 use stack::system_calibration::MeasuredRate;
 
-use super::group::{BOOTSTRAP_SEED, GroupKey, point_cell};
+use super::group::{BOOTSTRAP_SEED, GroupKey, row_start, table_head};
 use super::row::{Row, quantile};
 
 /// The table, or nothing when no run of the batch ran the tiered policy.
@@ -22,7 +22,6 @@ pub(super) fn tiered_table(
     {
         return String::new();
     }
-    let sweep = !parameters.is_empty();
     let mut md = String::from(
         "\nTiered alarms (the same seeds with the plain monitor's handover and with the tiered \
          one, cautious from the warning on): runs warned at or after the onset and the median \
@@ -33,11 +32,21 @@ pub(super) fn tiered_table(
          bootstrap 95 % interval, the exact McNemar p-value, and the discordant runs only \
          tiered / only plain), and the share of the oracle's benefit each recovers.\n\n",
     );
-    md.push_str(if sweep { "| point " } else { "" });
-    md.push_str("| scenario | predictor | handover | runs | warned | warning − onset median (s) | false warnings / h of listening (95 % CI) | cautious per run (s) | distance, tiered vs plain | runs with a collision plain / tiered | tiered − plain | share of the oracle's benefit plain / tiered |\n");
-    md.push_str(if sweep { "|---" } else { "" });
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for ((values, scenario, predictor, handover), rs) in groups {
+    md.push_str(&table_head(
+        parameters,
+        &[
+            "runs",
+            "warned",
+            "warning − onset median (s)",
+            "false warnings / h of listening (95 % CI)",
+            "cautious per run (s)",
+            "distance, tiered vs plain",
+            "runs with a collision plain / tiered",
+            "tiered − plain",
+            "share of the oracle's benefit plain / tiered",
+        ],
+    ));
+    for (key, rs) in groups {
         let runs: Vec<(&Row, _, _)> = rs
             .iter()
             .filter_map(|r| Some((*r, r.tiered?, r.outcomes?)))
@@ -97,11 +106,9 @@ pub(super) fn tiered_table(
                 "–".to_owned()
             }
         };
-        if sweep {
-            md.push_str(&format!("| {} ", point_cell(parameters, values)));
-        }
+        md.push_str(&row_start(parameters, key));
         md.push_str(&format!(
-            "| {scenario} | {predictor} | {handover} | {n} | {} | {} | {rate} | {cautious:.1} | \
+            "| {n} | {} | {} | {rate} | {cautious:.1} | \
              {distance} | {plain} / {tiered} | {:+.3} ({:+.3} to {:+.3}), p = {p} ({} / {}) | \
              {} / {} |\n",
             delays.len(),

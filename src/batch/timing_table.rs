@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use stack::closed_loop::HAZARD_LEAD_S;
 
-use super::group::{GroupKey, point_cell};
+use super::group::{GroupKey, row_start, table_head};
 use super::row::{Row, quantile};
 
 /// The table, or nothing when no run of the batch both reached an onset and
@@ -21,7 +21,6 @@ pub(super) fn timing_table(
     {
         return String::new();
     }
-    let sweep = !parameters.is_empty();
     let mut md = format!(
         "\nHazard timing (the runs without a handover): the time from the onset to the ego's \
          entry into the intersection box — its median and smallest (negative: the ego entered \
@@ -30,18 +29,21 @@ pub(super) fn timing_table(
          long again for the detector), where even a prompt alarm hands over too late (– on \
          groups without a box).\n\n"
     );
-    md.push_str(if sweep { "| point " } else { "" });
-    md.push_str(&format!(
-        "| scenario | predictor | handover | runs | runs entering the box | entry − onset median (s) | smallest (s) | runs under {HAZARD_LEAD_S} s |\n"
+    let under = format!("runs under {HAZARD_LEAD_S} s");
+    md.push_str(&table_head(
+        parameters,
+        &[
+            "runs",
+            "runs entering the box",
+            "entry − onset median (s)",
+            "smallest (s)",
+            &under,
+        ],
     ));
-    md.push_str(if sweep { "|---" } else { "" });
-    md.push_str("|---|---|---|---|---|---|---|---|\n");
-    for ((values, scenario, predictor, handover), rs) in groups {
+    for (key, rs) in groups {
         let mut leads: Vec<f64> = rs.iter().filter_map(|r| r.hazard_lead_s).collect();
         leads.sort_by(f64::total_cmp);
-        if sweep {
-            md.push_str(&format!("| {} ", point_cell(parameters, values)));
-        }
+        md.push_str(&row_start(parameters, key));
         let cell = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |x| format!("{x:.1}"));
         let (median, smallest) = (cell(quantile(&leads, 0.5)), cell(leads.first().copied()));
         let short = if leads.is_empty() {
@@ -54,7 +56,7 @@ pub(super) fn timing_table(
                 .to_string()
         };
         md.push_str(&format!(
-            "| {scenario} | {predictor} | {handover} | {} | {} | {median} | {smallest} | {short} |\n",
+            "| {} | {} | {median} | {smallest} | {short} |\n",
             rs.len(),
             leads.len(),
         ));
