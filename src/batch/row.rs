@@ -43,6 +43,9 @@ pub(super) struct TieredRun {
     pub(super) warning_s: Option<f64>,
     /// Whether that warning came during in-distribution driving.
     pub(super) false_warning: bool,
+    /// The onset as the tiered run reached it (a derived onset may come at
+    /// another time than in the plain run, whose ego drove otherwise).
+    pub(super) onset_s: Option<f64>,
     /// Time driven cautiously.
     pub(super) cautious_s: f64,
     /// Distance driven, tiered and plain.
@@ -78,7 +81,7 @@ impl Row {
     /// ends it (warnings are counted as first warnings, as they are calibrated).
     pub(super) fn warning_listening_hours(&self) -> Option<f64> {
         let t = self.tiered?;
-        let mut end = self.onset_s.unwrap_or(self.duration_s).min(self.duration_s);
+        let mut end = t.onset_s.unwrap_or(self.duration_s).min(self.duration_s);
         if t.false_warning
             && let Some(w) = t.warning_s
         {
@@ -117,6 +120,7 @@ impl Row {
             outcome: (u64::from(t.collisions), u64::from(t.hard_brakes)),
             warning_s: t.warning_s,
             false_warning: stack::closed_loop::before_onset(t.warning_s, t.onset_s),
+            onset_s: t.onset_s,
             cautious_s: t.cautious_s,
             distance_m: (
                 t.distance_m,

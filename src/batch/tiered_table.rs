@@ -58,7 +58,7 @@ pub(super) fn tiered_table(
         let mut delays: Vec<f64> = runs
             .iter()
             .filter(|(_, t, _)| !t.false_warning)
-            .filter_map(|(r, t, _)| Some(t.warning_s? - r.onset_s?))
+            .filter_map(|(_, t, _)| Some(t.warning_s? - t.onset_s?))
             .collect();
         delays.sort_by(f64::total_cmp);
         let hours: f64 = runs
@@ -144,6 +144,7 @@ mod tests {
             outcome: (u64::from(tiered), 0),
             warning_s,
             false_warning: stack::closed_loop::before_onset(warning_s, r.onset_s),
+            onset_s: r.onset_s,
             cautious_s: warning_s.map_or(0.0, |w| r.duration_s - w),
             distance_m: (900.0, 1000.0),
         });
