@@ -78,13 +78,18 @@ fn a_run_with_a_warning_calibrates_it_and_runs_the_tiered_policy_beside_the_plai
     assert_eq!(tiered["handover"], "tiered");
     // A warning stands until the run ends or hands over: cautious from it until
     // the human drives (or the end).
-    if let Some(w) = tiered["warning_s"].as_f64() {
-        let until = tiered["human_from_s"]
-            .as_f64()
-            .unwrap_or(tiered["duration_s"].as_f64().unwrap());
-        let cautious = tiered["cautious_s"].as_f64().unwrap();
-        assert!((cautious - (until - w)).abs() < 0.5, "{tiered}");
-    }
+    // (At 100 false warnings an hour the intersection warns in every run.)
+    let w = tiered["warning_s"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no warning: {tiered}"));
+    let until = tiered["human_from_s"]
+        .as_f64()
+        .unwrap_or(tiered["duration_s"].as_f64().unwrap());
+    let cautious = tiered["cautious_s"].as_f64().unwrap();
+    assert!(
+        cautious > 0.0 && (cautious - (until - w)).abs() < 0.5,
+        "{tiered}"
+    );
     assert_eq!(
         outcomes[0]["cautious_s"], 0.0,
         "the plain monitor is never cautious"

@@ -1,6 +1,10 @@
 //! What the summaries and the batch figure share about a group of runs: its key,
 //! its sweep point as a cell, the head and the first cells of a table with a row
-//! per group, and the seed of its bootstrap intervals.
+//! per group, the cells of rates and paired comparisons, and the seed of its
+//! bootstrap intervals.
+
+use stack::paired::PairedDifference;
+use stack::system_calibration::MeasuredRate;
 
 /// Seed of the bootstrap intervals of the paired outcomes.
 pub(super) const BOOTSTRAP_SEED: u64 = 20_241_215;
@@ -47,6 +51,40 @@ pub(super) fn row_start(parameters: &[String], key: &GroupKey) -> String {
         format!("| {} ", point_cell(parameters, values))
     };
     format!("{point}| {scenario} | {predictor} | {handover} ")
+}
+
+/// A false-alarm rate as a cell: `count` alarms over `hours` of listening per
+/// hour, with the exact Poisson 95 % interval, the count and the hours (– without
+/// listening).
+pub(super) fn rate_cell(count: u64, hours: f64) -> String {
+    if hours <= 0.0 {
+        return "–".to_owned();
+    }
+    let r = MeasuredRate::of(count, hours);
+    format!(
+        "{:.2} ({:.2}–{:.2}; {count} in {hours:.2} h)",
+        r.per_hour, r.ci95_per_hour.0, r.ci95_per_hour.1
+    )
+}
+
+/// A paired difference as a cell: the change in the share of runs with a
+/// collision, its bootstrap 95 % interval, the exact McNemar p-value and the
+/// discordant runs (only the first policy / only the second).
+pub(super) fn difference_cell(d: &PairedDifference) -> String {
+    let p = if d.p_value < 1e-3 {
+        format!("{:.1e}", d.p_value)
+    } else {
+        format!("{:.3}", d.p_value)
+    };
+    format!(
+        "{:+.3} ({:+.3} to {:+.3}), p = {p} ({} / {})",
+        d.difference, d.ci95.0, d.ci95.1, d.only_a, d.only_b
+    )
+}
+
+/// A share of the oracle's benefit as a cell (– when the oracle has none).
+pub(super) fn share_cell(share: Option<f64>) -> String {
+    share.map_or_else(|| "–".to_owned(), |s| format!("{:.0} %", 100.0 * s))
 }
 
 #[cfg(test)]

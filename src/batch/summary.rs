@@ -8,10 +8,10 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use stack::system_calibration::MeasuredRate;
-
 use super::atomic::write_atomic;
-use super::group::{BOOTSTRAP_SEED, GroupKey, row_start, table_head};
+use super::group::{
+    BOOTSTRAP_SEED, GroupKey, difference_cell, rate_cell, row_start, share_cell, table_head,
+};
 use super::record::{optional_cell, read_all};
 use super::row::{Row, Severity, quantile, sorted_delays};
 
@@ -56,17 +56,6 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
             "share of the oracle's benefit recovered",
         ],
     ));
-    let diff = |d: &stack::paired::PairedDifference| {
-        let p = if d.p_value < 1e-3 {
-            format!("{:.1e}", d.p_value)
-        } else {
-            format!("{:.3}", d.p_value)
-        };
-        format!(
-            "{:+.3} ({:+.3} to {:+.3}), p = {p} ({} / {})",
-            d.difference, d.ci95.0, d.ci95.1, d.only_a, d.only_b
-        )
-    };
     for (key, rs) in groups {
         let runs: Vec<stack::paired::Paired> = rs
             .iter()
@@ -82,10 +71,9 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
         md.push_str(&format!(
             "| {} | {m} / {n} / {o} | {} | {} | {} |\n",
             p.runs,
-            diff(&p.monitor_vs_none),
-            diff(&p.oracle_vs_none),
-            p.share_of_oracle_benefit
-                .map_or_else(|| "–".to_owned(), |s| format!("{:.0} %", 100.0 * s)),
+            difference_cell(&p.monitor_vs_none),
+            difference_cell(&p.oracle_vs_none),
+            share_cell(p.share_of_oracle_benefit),
         ));
     }
     md
@@ -273,15 +261,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
                 (Some(lo), Some(hi)) => format!("{lo:.1}–{hi:.1}"),
                 _ => "–".to_owned(),
             },
-            if id_hours > 0.0 {
-                let r = MeasuredRate::of(false_count, id_hours);
-                format!(
-                    "{:.2} ({:.2}–{:.2}; {false_count} in {:.2} h)",
-                    r.per_hour, r.ci95_per_hour.0, r.ci95_per_hour.1, id_hours
-                )
-            } else {
-                "–".to_owned()
-            },
+            rate_cell(false_count, id_hours),
             column(0),
             column(1),
         ));

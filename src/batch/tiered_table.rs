@@ -5,10 +5,11 @@
 
 use std::collections::BTreeMap;
 
-use stack::paired::paired_difference;
-use stack::system_calibration::MeasuredRate;
+use stack::paired::{Paired, paired_difference, paired_outcomes};
 
-use super::group::{BOOTSTRAP_SEED, GroupKey, row_start, table_head};
+use super::group::{
+    BOOTSTRAP_SEED, GroupKey, difference_cell, rate_cell, row_start, share_cell, table_head,
+};
 use super::row::{Row, quantile};
 
 /// The table, or nothing when no run of the batch ran the tiered policy.
@@ -66,15 +67,7 @@ pub(super) fn tiered_table(
             .filter_map(|(r, _, _)| r.warning_listening_hours())
             .sum();
         let false_warnings = runs.iter().filter(|(_, t, _)| t.false_warning).count() as u64;
-        let rate = if hours > 0.0 {
-            let r = MeasuredRate::of(false_warnings, hours);
-            format!(
-                "{:.2} ({:.2}–{:.2}; {false_warnings} in {hours:.2} h)",
-                r.per_hour, r.ci95_per_hour.0, r.ci95_per_hour.1
-            )
-        } else {
-            "–".to_owned()
-        };
+        let rate = rate_cell(false_warnings, hours);
         let cautious = runs.iter().map(|(_, t, _)| t.cautious_s).sum::<f64>() / n as f64;
         let (tiered_m, plain_m) = runs.iter().fold((0.0, 0.0), |(a, b), (_, t, _)| {
             (a + t.distance_m.0, b + t.distance_m.1)
@@ -84,42 +77,35 @@ pub(super) fn tiered_table(
         } else {
             "–".to_owned()
         };
-        // Collided: plain monitor, tiered; and none, oracle for the benefit.
-        let collided: Vec<[bool; 4]> = runs
+        // Whether each run collided: plain monitor, none, oracle; and tiered.
+        let collided: Vec<(Paired, bool)> = runs
             .iter()
-            .map(|(_, t, o)| [o[0].0 > 0, t.outcome.0 > 0, o[1].0 > 0, o[2].0 > 0])
+            .map(|(_, t, o)| ([o[0].0 > 0, o[1].0 > 0, o[2].0 > 0], t.outcome.0 > 0))
             .collect();
-        let count = |i: usize| collided.iter().filter(|c| c[i]).count() as u64;
-        let (plain, tiered, none, oracle) = (count(0), count(1), count(2), count(3));
-        let pairs: Vec<[bool; 2]> = collided.iter().map(|c| [c[1], c[0]]).collect();
+        // The plain policy's paired outcomes, and the tiered one's in its place.
+        let plain = paired_outcomes(
+            &collided.iter().map(|(c, _)| *c).collect::<Vec<_>>(),
+            BOOTSTRAP_SEED,
+        );
+        let tiered = paired_outcomes(
+            &collided
+                .iter()
+                .map(|&([_, n, o], t)| [t, n, o])
+                .collect::<Vec<_>>(),
+            BOOTSTRAP_SEED,
+        );
+        let pairs: Vec<[bool; 2]> = collided.iter().map(|&(c, t)| [t, c[0]]).collect();
         let d = paired_difference(&pairs, BOOTSTRAP_SEED);
-        let p = if d.p_value < 1e-3 {
-            format!("{:.1e}", d.p_value)
-        } else {
-            format!("{:.3}", d.p_value)
-        };
-        let benefit = none as f64 - oracle as f64;
-        let share = |k: u64| {
-            if benefit > 0.0 {
-                format!("{:.0} %", 100.0 * (none as f64 - k as f64) / benefit)
-            } else {
-                "–".to_owned()
-            }
-        };
         md.push_str(&row_start(parameters, key));
         md.push_str(&format!(
-            "| {n} | {} | {} | {rate} | {cautious:.1} | \
-             {distance} | {plain} / {tiered} | {:+.3} ({:+.3} to {:+.3}), p = {p} ({} / {}) | \
-             {} / {} |\n",
+            "| {n} | {} | {} | {rate} | {cautious:.1} | {distance} | {} / {} | {} | {} / {} |\n",
             delays.len(),
             quantile(&delays, 0.5).map_or_else(|| "–".to_owned(), |x| format!("{x:.1}")),
-            d.difference,
-            d.ci95.0,
-            d.ci95.1,
-            d.only_a,
-            d.only_b,
-            share(plain),
-            share(tiered),
+            plain.with_collision[0],
+            tiered.with_collision[0],
+            difference_cell(&d),
+            share_cell(plain.share_of_oracle_benefit),
+            share_cell(tiered.share_of_oracle_benefit),
         ));
     }
     md

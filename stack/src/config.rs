@@ -271,6 +271,26 @@ impl ConfigError {
     }
 }
 
+/// Whether a warning at an MTFA of `warning_h` hours comes more often than the
+/// handover at `handover_h` hours, as tiered alarms need.
+///
+/// # Errors
+/// A warning MTFA not shorter than the handover's, named by its key.
+pub fn check_warning(warning_h: f64, handover_h: f64) -> Result<(), ConfigError> {
+    if warning_h < handover_h {
+        return Ok(());
+    }
+    // Four decimals at most: an MTFA given in frames converts to a long fraction.
+    let handover_h = (handover_h * 1e4).round() / 1e4;
+    Err(ConfigError::new(
+        "warning_mtfa_hours",
+        format!(
+            "a warning must come more often than the handover: its MTFA must be shorter \
+             than the handover's {handover_h} h, got {warning_h} h"
+        ),
+    ))
+}
+
 /// Validated [`RunOptions`]: the only form the pipeline takes. Serialises as the
 /// options it holds (and validates again when read back).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -364,15 +384,10 @@ impl RunConfig {
                     format!("must be > 0, got {w}"),
                 ));
             }
-            let handover_h = o.mtfa_hours.unwrap_or(DEFAULT_MTFA_HOURS);
-            if o.mtfa_frames.is_none() && w >= handover_h {
-                return Err(ConfigError::new(
-                    "warning_mtfa_hours",
-                    format!(
-                        "a warning must come more often than the handover: its MTFA must be \
-                         shorter than the handover's {handover_h} h, got {w} h"
-                    ),
-                ));
+            // A target in frames is checked with the scenario's frame step
+            // (`prepare::check_fits`).
+            if o.mtfa_frames.is_none() {
+                check_warning(w, o.mtfa_hours.unwrap_or(DEFAULT_MTFA_HOURS))?;
             }
         }
         if o.score_frames == Some(0) {

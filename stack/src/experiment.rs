@@ -247,8 +247,8 @@ impl Recorder for StreamRecorder<'_> {
 /// Runs `scenario` three times on fresh backends from `backend` (four with a
 /// warning threshold), with `predictor` and the detectors of `calibration`;
 /// `recorder` sees the monitored run, whose backend is returned with the result
-/// (for its lane names). A replay runs once,
-/// open loop ([`open_loop`](crate::open_loop::open_loop)), with no outcomes.
+/// (for its lane names). A replay runs once, open loop
+/// ([`open_loop`](crate::open_loop::open_loop)), with no outcomes.
 ///
 /// # Errors
 /// The first backend or predictor error.

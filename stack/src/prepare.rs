@@ -181,17 +181,8 @@ pub fn limits_of(
 /// The setting that does not fit, by key and flag, with the scenario's value.
 pub fn check_fits(config: &RunConfig, scenario: &Scenario) -> anyhow::Result<()> {
     let future_frames = scenario.sampling().future_frames;
-    let handover_h = config.mtfa_hours(scenario.sampling().frame_step_s);
-    if let Some(w) = config
-        .options()
-        .warning_mtfa_hours
-        .filter(|&w| w >= handover_h)
-    {
-        bail!(
-            "warning_mtfa_hours (--warning-mtfa-hours): a warning must come more often than \
-             the handover: its MTFA must be shorter than the handover's {handover_h:.4} h, got \
-             {w} h"
-        );
+    if let Some(w) = config.options().warning_mtfa_hours {
+        crate::config::check_warning(w, config.mtfa_hours(scenario.sampling().frame_step_s))?;
     }
     if let Some(k) = config.options().score_frames.filter(|&k| k > future_frames) {
         bail!(

@@ -370,24 +370,33 @@ pub fn calibrate_system(
             let kind = s.detector.kind();
             let rule = s.detector.alarm_rule();
             let (on_fit, on_check) = (column(&fit, slot), column(&check, slot));
-            let h = solve(&on_fit, rule, spec.per_hour);
             let bound = statistic_bound(kind, options);
-            let feasible = bound.is_none_or(|b| rule.fires(b, h));
+            // Whether a threshold can fire at all, and its rates on both sets of runs.
+            let measured = |h: f64| {
+                (
+                    bound.is_none_or(|b| rule.fires(b, h)),
+                    rate_at(&on_fit, rule, h),
+                    rate_at(&on_check, rule, h),
+                )
+            };
+            let h = solve(&on_fit, rule, spec.per_hour);
+            let (feasible, calibration, validation) = measured(h);
             let warning = spec.warning_per_hour.map(|per_hour| {
                 let w = solve(&on_fit, rule, per_hour).min(h);
+                let (feasible, calibration, validation) = measured(w);
                 WarningThreshold {
                     threshold: w,
-                    feasible: bound.is_none_or(|b| rule.fires(b, w)),
-                    calibration: rate_at(&on_fit, rule, w),
-                    validation: rate_at(&on_check, rule, w),
+                    feasible,
+                    calibration,
+                    validation,
                 }
             });
             SystemThreshold {
                 detector: kind,
                 threshold: h,
                 feasible,
-                calibration: rate_at(&on_fit, rule, h),
-                validation: rate_at(&on_check, rule, h),
+                calibration,
+                validation,
                 warning,
             }
         })
