@@ -25,6 +25,24 @@ pub fn idm_accel(
     desired_mps: f64,
     leader: Option<Leader>,
 ) -> f64 {
+    idm_accel_with(p, braking_scale(p), speed_mps, desired_mps, leader)
+}
+
+/// `2 √(a b)` of driver `p`: the scale of IDM's braking term, which
+/// [`idm_accel_with`] takes ready-made.
+pub(crate) fn braking_scale(p: &DriverParams) -> f64 {
+    2.0 * (p.max_accel_mps2 * p.comfort_decel_mps2).sqrt()
+}
+
+/// [`idm_accel`] with the driver's [`braking_scale`] worked out beforehand
+/// (once per driver instead of once per call).
+pub(crate) fn idm_accel_with(
+    p: &DriverParams,
+    braking_scale: f64,
+    speed_mps: f64,
+    desired_mps: f64,
+    leader: Option<Leader>,
+) -> f64 {
     let ratio = speed_mps / desired_mps.max(0.1);
     let r2 = ratio * ratio;
     let free = 1.0 - r2 * r2;
@@ -33,9 +51,7 @@ pub fn idm_accel(
         Some(l) => {
             let dv = speed_mps - l.speed_mps;
             let s_star = p.min_gap_m
-                + (speed_mps * p.time_headway_s
-                    + speed_mps * dv / (2.0 * (p.max_accel_mps2 * p.comfort_decel_mps2).sqrt()))
-                .max(0.0);
+                + (speed_mps * p.time_headway_s + speed_mps * dv / braking_scale).max(0.0);
             let q = s_star / l.gap_m.max(MIN_GAP_FLOOR_M);
             q * q
         }

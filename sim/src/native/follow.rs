@@ -8,7 +8,7 @@ use scenarios::{DriverParams, EGO_ID};
 use super::vehicle::history_len;
 use super::world::World;
 use crate::backend::EgoCommand;
-use crate::idm::{Leader, MAX_BRAKING_MPS2, idm_accel};
+use crate::idm::{Leader, MAX_BRAKING_MPS2, idm_accel_with};
 use crate::network::{LaneIndex, LaneKind};
 
 /// How far ahead, across lane ends, a driver looks for a leader.
@@ -29,6 +29,18 @@ const NOISE_MIN_SPEED_MPS: f64 = 2.0;
 pub(crate) const STOP_MARGIN_M: f64 = 1.0;
 
 impl World {
+    /// The per-lane lists after a step, the same as [`rebuild_order`](Self::rebuild_order)
+    /// gives, from the lists of the step before (see [`Reorder`](super::reorder::Reorder)); rebuilt
+    /// from scratch when those do not hold every vehicle once.
+    pub(crate) fn reorder(&mut self) {
+        if self.reorder.update(&mut self.order, &self.vehicles) {
+            self.rebuild_ghosts();
+        } else {
+            self.reorder.rebuilt += 1;
+            self.rebuild_order();
+        }
+    }
+
     /// Rebuilds the per-lane lists, sorted by arc length (ties by id).
     pub(crate) fn rebuild_order(&mut self) {
         for list in &mut self.order {
@@ -63,14 +75,16 @@ impl World {
     /// How fast vehicle `j` goes as the driver of vehicle `by` sees it: its
     /// speed one reaction time of that driver ago (the gap it sees at once).
     pub(crate) fn seen_speed(&self, j: usize, by: usize) -> f64 {
-        let reaction_s = self.vehicles[by].reaction_s(self.ego_command);
-        if reaction_s <= 0.0 {
-            return self.vehicles[j].speed_mps;
+        let observer = &self.vehicles[by];
+        let steps = if observer.id == EGO_ID {
+            reaction_steps(observer.reaction_s(self.ego_command), self.step_s)
+        } else {
+            observer.reaction_steps
+        };
+        match steps {
+            None => self.vehicles[j].speed_mps,
+            Some(steps) => self.vehicles[j].speed_steps_ago(steps),
         }
-        // Rounded half up by truncation (the ratio is positive): `round` is a
-        // libm call on every vehicle's every step.
-        let steps = (reaction_s / self.step_s + 0.5) as usize;
-        self.vehicles[j].speed_steps_ago(steps)
     }
 
     /// The nearest ghost ahead of vehicle `i` on `lane`, as a leader.
@@ -264,7 +278,7 @@ impl World {
         let lane = &net.lanes[v.lane];
         let desired = v.desired_mps.min(lane.speed_limit_mps);
         let p = &v.driver;
-        let mut a = idm_accel(p, v.speed_mps, desired, leader);
+        let mut a = idm_accel_with(p, v.braking_scale, v.speed_mps, desired, leader);
         // Slow down in time for a lower limit on the next lane (turns).
         if let Some(next) = net.next_lane(v.lane, v.turn) {
             let limit = net.lanes[next].speed_limit_mps;
@@ -285,10 +299,10 @@ impl World {
             && let Some(d) = self.to_stop_line(i)
             && d < self.decision_distance_m(i)
         {
-            a = a.min(stop_within(p, v.speed_mps, desired, d));
+            a = a.min(stop_within(p, v.braking_scale, v.speed_mps, desired, d));
         }
         if let Some(gap) = self.yield_gap_m(i) {
-            a = a.min(stop_within(p, v.speed_mps, desired, gap));
+            a = a.min(stop_within(p, v.braking_scale, v.speed_mps, desired, gap));
         }
         a.max(-MAX_BRAKING_MPS2)
     }
@@ -318,13 +332,26 @@ impl World {
     }
 }
 
+/// A reaction time in whole steps of `step_s` (`None` for no reaction time).
+pub(crate) fn reaction_steps(reaction_s: f64, step_s: f64) -> Option<usize> {
+    // Rounded half up by truncation (the ratio is positive): `round` is a
+    // libm call.
+    (reaction_s > 0.0).then(|| (reaction_s / step_s + 0.5) as usize)
+}
+
 /// IDM of a driver with parameters `p` towards a line `distance_m` ahead of the
 /// front bumper, stopping [`STOP_MARGIN_M`] before it (the obstacle sits beyond the
 /// line by the jam distance IDM keeps).
-fn stop_within(p: &DriverParams, speed_mps: f64, desired_mps: f64, distance_m: f64) -> f64 {
+fn stop_within(
+    p: &DriverParams,
+    braking_scale: f64,
+    speed_mps: f64,
+    desired_mps: f64,
+    distance_m: f64,
+) -> f64 {
     let stop = Leader {
         gap_m: distance_m - STOP_MARGIN_M + p.min_gap_m,
         speed_mps: 0.0,
     };
-    idm_accel(p, speed_mps, desired_mps, Some(stop))
+    idm_accel_with(p, braking_scale, speed_mps, desired_mps, Some(stop))
 }

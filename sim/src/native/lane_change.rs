@@ -7,7 +7,7 @@ use scenarios::{EGO_ID, Side, Turn};
 
 use super::vehicle::Ramp;
 use super::world::World;
-use crate::idm::{Leader, MobilInputs, idm_accel, mobil_accepts};
+use crate::idm::{Leader, MobilInputs, idm_accel_with, mobil_accepts};
 use crate::network::{LaneIndex, LaneKind};
 
 /// Keep-right rule: changing left needs this much more advantage, right this much less.
@@ -57,7 +57,7 @@ impl World {
         let desired = v
             .desired_mps
             .min(self.network.lanes[v.lane].speed_limit_mps);
-        idm_accel(&v.driver, v.speed_mps, desired, leader)
+        idm_accel_with(&v.driver, v.braking_scale, v.speed_mps, desired, leader)
     }
 
     /// `lead` as the leader of `follower` in the same lane (across the wrap of a

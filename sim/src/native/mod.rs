@@ -9,11 +9,12 @@ mod follow;
 mod inflow;
 mod lane_change;
 mod populate;
+mod reorder;
 mod right_of_way;
 mod vehicle;
 mod world;
 
-use std::cell::Cell;
+use std::cell::{Cell, OnceCell};
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
@@ -23,6 +24,7 @@ use crate::backend::{BackendError, EgoCommand, JunctionAhead, TrafficBackend};
 use crate::frame::{AgentId, Frame, LaneId, Size};
 use crate::geometry::Vec2;
 use crate::network::Network;
+use reorder::Reorder;
 pub use world::NativeStats;
 use world::World;
 
@@ -107,6 +109,7 @@ impl TrafficBackend for NativeBackend {
             traffic,
             vehicles: Vec::new(),
             order: vec![Vec::new(); lanes],
+            reorder: Reorder::default(),
             ghosts: vec![Vec::new(); lanes],
             step: 0,
             step_s: scenario.step_s(),
@@ -116,11 +119,11 @@ impl TrafficBackend for NativeBackend {
             next_id: simulated.first_background_id(),
             ego_command: EgoCommand::Auto,
             reaction: simulated.traffic.drivers.reaction_s != Spread::Fixed(0.0),
-            frame: Frame::default(),
+            frame: OnceCell::new(),
+            spare_agents: Cell::default(),
             stats: NativeStats::default(),
         };
         world.populate(simulated)?;
-        world.update_frame();
         self.world = Some(world);
         Ok(())
     }
@@ -153,7 +156,7 @@ impl TrafficBackend for NativeBackend {
     }
 
     fn frame(&self) -> &Frame {
-        self.world.as_ref().map_or(&self.empty, |w| &w.frame)
+        self.world.as_ref().map_or(&self.empty, World::frame)
     }
 
     fn lane_name(&self, lane: LaneId) -> Option<&str> {

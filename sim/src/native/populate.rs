@@ -8,12 +8,13 @@ use rand::Rng;
 use rand_distr::{Exp1, StandardNormal};
 use scenarios::{Arm, Placement, Simulated, Turn};
 
-use super::follow::STOP_MARGIN_M;
+use super::follow::{STOP_MARGIN_M, reaction_steps};
 use super::inflow::{Arrival, Inflow};
 use super::vehicle::Vehicle;
 use super::world::World;
 use crate::backend::BackendError;
 use crate::frame::AgentId;
+use crate::idm::braking_scale;
 use crate::network::{LaneIndex, LaneKind, Network};
 
 /// Arrivals waiting beyond this many are turned away (and counted).
@@ -129,6 +130,8 @@ impl World {
             turn: a.turn,
             mobil: true,
             driver: a.driver,
+            braking_scale: braking_scale(&a.driver),
+            reaction_steps: reaction_steps(a.driver.reaction_s, self.step_s),
             noise_mps2: 0.0,
             speeds: VecDeque::new(),
             lane_change: None,

@@ -67,6 +67,11 @@ pub(crate) struct Vehicle {
     pub mobil: bool,
     /// The driver's IDM and MOBIL parameters.
     pub driver: DriverParams,
+    /// The driver's [`braking_scale`](crate::idm::braking_scale).
+    pub braking_scale: f64,
+    /// The driver's reaction time in steps (`None`: none), for a vehicle
+    /// other than the ego (whose reaction comes from its command).
+    pub reaction_steps: Option<usize>,
     /// The driver's random acceleration now (AR(1) in time).
     pub noise_mps2: f64,
     /// Its speeds at the last steps, newest last (kept only when some driver

@@ -2,10 +2,13 @@
 //! following, lane changing, right of way or populating (those are in their own
 //! files, each an `impl World` block).
 
+use std::cell::{Cell, OnceCell};
+
 use rand_pcg::Pcg64;
 use scenarios::{Deviation, DeviationKind, DriverParams, EGO_ID, Side, Traffic};
 
 use super::inflow::Inflow;
+use super::reorder::Reorder;
 use super::vehicle::{Ramp, Vehicle};
 use crate::backend::{BackendError, EgoCommand};
 use crate::frame::{AgentId, AgentState, Frame, LaneId};
@@ -40,6 +43,8 @@ pub(crate) struct World {
     pub(super) traffic: Traffic,
     pub(super) vehicles: Vec<Vehicle>,
     pub(super) order: Vec<Vec<usize>>,
+    /// Scratch of [`World::reorder`](World::reorder): the lists of the step before.
+    pub(super) reorder: Reorder,
     /// Per lane: vehicles changing away from it whose bodies are still partly in it.
     pub(super) ghosts: Vec<Vec<usize>>,
     pub(super) step: u64,
@@ -51,7 +56,11 @@ pub(crate) struct World {
     pub(super) ego_command: EgoCommand,
     /// Whether any driver sees its leader late (vehicles then keep past speeds).
     pub(super) reaction: bool,
-    pub(super) frame: Frame,
+    /// The frame of the current step, built when first asked for
+    /// ([`World::frame`]): stepping without looking skips it.
+    pub(super) frame: OnceCell<Frame>,
+    /// The agents buffer of the last frame built, for the next one to reuse.
+    pub(super) spare_agents: Cell<Vec<AgentState>>,
     pub(super) stats: NativeStats,
 }
 
@@ -86,6 +95,7 @@ impl World {
             }
         }
         let before = self.vehicles.len();
+        self.reorder.note_removals(&self.vehicles);
         self.vehicles.retain(|v| !v.gone);
         self.stats.exited += (before - self.vehicles.len()) as u64;
         for v in &mut self.vehicles {
@@ -99,11 +109,24 @@ impl World {
         }
     }
 
-    pub(super) fn update_frame(&mut self) {
+    /// The frame of the current step: every vehicle's pose, as the frame's
+    /// consumers see it. Built on the first call after a step.
+    pub(super) fn frame(&self) -> &Frame {
+        self.frame.get_or_init(|| self.build_frame())
+    }
+
+    /// Lets the next [`frame`](Self::frame) describe the state after a step,
+    /// keeping the old frame's buffer for it.
+    fn invalidate_frame(&mut self) {
+        if let Some(old) = self.frame.take() {
+            self.spare_agents.set(old.agents);
+        }
+    }
+
+    fn build_frame(&self) -> Frame {
         let t = self.time_s();
-        self.frame.index = self.step;
-        self.frame.time_s = t;
-        self.frame.agents.clear();
+        let mut agents = self.spare_agents.take();
+        agents.clear();
         for v in &self.vehicles {
             let pose = self.network.lanes[v.lane].path.pose_extended(v.s_m);
             let (offset, rate) = v.lateral(t);
@@ -116,7 +139,7 @@ impl World {
                 // Along the heading: the lateral motion counts too.
                 speed = v.speed_mps.hypot(rate);
             }
-            self.frame.agents.push(AgentState {
+            agents.push(AgentState {
                 id: v.id,
                 x_m: position.x,
                 y_m: position.y,
@@ -124,6 +147,11 @@ impl World {
                 speed_mps: speed,
                 lane: LaneId(v.lane as u32),
             });
+        }
+        Frame {
+            index: self.step,
+            time_s: t,
+            agents,
         }
     }
 
@@ -136,13 +164,16 @@ impl World {
         self.integrate();
         self.step += 1;
         self.transitions();
-        self.rebuild_order();
+        self.reorder();
         self.spawn();
         self.stats.vehicle_steps += self.vehicles.len() as u64;
-        self.update_frame();
+        self.invalidate_frame();
     }
 
     pub(super) fn inject(&mut self, d: &Deviation) -> Result<(), BackendError> {
+        // The frame of this step shows the state before the deviation, as it
+        // did when every step built its frame at once.
+        self.frame();
         let t = self.time_s();
         let Some(agent) = d.agent else {
             return Err(BackendError::NotBehavioural(d.kind.name()));
