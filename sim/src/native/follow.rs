@@ -29,9 +29,10 @@ const NOISE_MIN_SPEED_MPS: f64 = 2.0;
 pub(crate) const STOP_MARGIN_M: f64 = 1.0;
 
 impl World {
-    /// The per-lane lists after a step, the same as [`rebuild_order`](Self::rebuild_order)
-    /// gives, from the lists of the step before (see [`Reorder`](super::reorder::Reorder)); rebuilt
-    /// from scratch when those do not hold every vehicle once.
+    /// The per-lane lists after a step, the same as
+    /// [`rebuild_order`](Self::rebuild_order) gives, from the lists of the step
+    /// before (see [`Reorder`](super::reorder::Reorder)); rebuilt from scratch
+    /// when those do not hold every vehicle once.
     pub(crate) fn reorder(&mut self) {
         if self.reorder.update(&mut self.order, &self.vehicles) {
             self.rebuild_ghosts();

@@ -55,8 +55,9 @@ impl Reorder {
             if i == usize::MAX {
                 continue;
             }
-            if std::mem::replace(&mut self.placed[i], true) {
-                return false;
+            match self.placed.get_mut(i) {
+                Some(placed) if !*placed => *placed = true,
+                _ => return false,
             }
             order[vehicles[i].lane].push(i);
         }

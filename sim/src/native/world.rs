@@ -43,7 +43,7 @@ pub(crate) struct World {
     pub(super) traffic: Traffic,
     pub(super) vehicles: Vec<Vehicle>,
     pub(super) order: Vec<Vec<usize>>,
-    /// Scratch of [`World::reorder`](World::reorder): the lists of the step before.
+    /// What [`World::reorder`] keeps of the step before.
     pub(super) reorder: Reorder,
     /// Per lane: vehicles changing away from it whose bodies are still partly in it.
     pub(super) ghosts: Vec<Vec<usize>>,
