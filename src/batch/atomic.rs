@@ -8,8 +8,13 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, SystemTime};
 
 use anyhow::Context;
+
+/// A lock or temporary file nobody has touched for this long was left by a dead
+/// process (a lock's holder touches it every few seconds; a write takes far less).
+pub const STALE_AFTER: Duration = Duration::from_secs(60);
 
 /// This machine's name, as far as it can be read (for temporary names and locks).
 pub fn host() -> String {
@@ -51,9 +56,90 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Removes from `dir` the temporary files of writes that will never finish:
+/// those of a process of this host that no longer runs, and those nobody has
+/// touched for [`STALE_AFTER`] (a write takes far less). A batch killed between
+/// writing a temporary file and renaming it leaves one behind; the batch that
+/// resumes it sweeps the folders it writes to. Best effort: a folder that cannot
+/// be read is left as it is (temporary files are never read).
+pub fn remove_dead_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else {
+            continue;
+        };
+        if name.starts_with('.')
+            && name.ends_with(".partial")
+            && (writer_is_dead(name) || untouched(&entry.path()))
+        {
+            // Best effort, as above: a file gone meanwhile is fine.
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Whether the temporary file `name` (as [`temporary`] names it) was written by
+/// a process of this host that no longer runs.
+fn writer_is_dead(name: &str) -> bool {
+    let Some(stem) = name.strip_suffix(".partial") else {
+        return false;
+    };
+    let mut parts = stem.rsplitn(3, '-');
+    let (Some(_), Some(pid), Some(rest)) = (parts.next(), parts.next(), parts.next()) else {
+        return false;
+    };
+    rest.strip_suffix(&host())
+        .is_some_and(|r| r.ends_with('.') && dead_here(&host(), pid))
+}
+
+/// Whether process `pid` of host `h` is one of this host that no longer runs
+/// (never, where `/proc` cannot tell).
+pub(super) fn dead_here(h: &str, pid: &str) -> bool {
+    h == host()
+        && pid.parse::<u32>().is_ok()
+        && Path::new("/proc/self").exists()
+        && !Path::new("/proc").join(pid).exists()
+}
+
+/// Whether nobody has written to `path` for [`STALE_AFTER`].
+pub(super) fn untouched(path: &Path) -> bool {
+    std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|m| SystemTime::now().duration_since(m).ok())
+        .is_some_and(|age| age > STALE_AFTER)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A dead writer's temporary file goes, a live one's stays, and so do the
+    /// results and other files.
+    #[test]
+    fn the_temporaries_of_dead_writers_are_swept() {
+        let dir = std::env::temp_dir().join(format!("oodwatch-sweep-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // No process of this host has pid 4294967295 (above Linux's pid_max).
+        let dead = format!(".stream.csv.{}-4294967295-3.partial", host());
+        let live = temporary(&dir.join("result.json"));
+        let kept = ["result.json", ".hidden", "other.partial"];
+        for name in [dead.as_str()].into_iter().chain(kept) {
+            std::fs::write(dir.join(name), b"x").unwrap();
+        }
+        std::fs::write(&live, b"x").unwrap();
+        remove_dead_temporaries(&dir);
+        assert!(!dir.join(&dead).exists(), "{dead} is left");
+        assert!(live.exists(), "this live process's temporary file went");
+        for name in kept {
+            assert!(dir.join(name).exists(), "{name} went");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn concurrent_writers_of_one_file_leave_one_whole_file_and_no_temporaries() {

@@ -6,7 +6,8 @@
 //! exclusively; it names the host and process, and is touched every few seconds
 //! while the work goes on), writes the file atomically and removes the lock. A
 //! process that finds the lock waits for the file; a lock whose process has died
-//! on this host, or that nobody has touched for [`STALE_AFTER`], is taken over.
+//! on this host, or that nobody has touched for
+//! [`STALE_AFTER`](super::atomic::STALE_AFTER), is taken over.
 //! Every run, sharded or not, uses the preparation as read back from its file, so
 //! a run's result does not depend on which process calibrated its group.
 
@@ -21,14 +22,11 @@ use stack::RunConfig;
 use stack::preparation_file::{self, PreparationFile};
 use stack::prepare::{Prepared, prepare};
 
-use super::atomic::{host, write_atomic};
+use super::atomic::{dead_here, host, remove_dead_temporaries, untouched, write_atomic};
 use crate::backends::AllBackends;
 
 /// The folder of a batch's calibrations.
 pub const CALIBRATIONS: &str = "calibrations";
-
-/// A lock nobody has touched for this long is taken over.
-pub const STALE_AFTER: Duration = Duration::from_secs(60);
 
 /// How often the process holding a lock touches it.
 const HEARTBEAT: Duration = Duration::from_secs(2);
@@ -71,6 +69,9 @@ pub fn group(
         if let Some(held) = Lock::take(&lock)? {
             let prepared = held.while_held(|| prepare(&AllBackends, config, scenario))?;
             let json = serde_json::to_string(&PreparationFile::of(&prepared, key))?;
+            if let Some(dir) = path.parent() {
+                remove_dead_temporaries(dir);
+            }
             write_atomic(path, json.as_bytes())?;
             drop(held);
             // What every other process will read: the file's numbers, not ours.
@@ -99,24 +100,16 @@ fn read(path: &Path, key: &str) -> Option<PreparationFile> {
 }
 
 /// Whether the lock at `path` was left by a dead process: one of this host that
-/// no longer runs, or any that has not touched it for [`STALE_AFTER`].
+/// no longer runs, or any that has not touched it for [`STALE_AFTER`](super::atomic::STALE_AFTER).
 fn is_stale(path: &Path) -> bool {
-    let Ok(meta) = std::fs::metadata(path) else {
-        return false;
-    };
-    let untouched = meta
-        .modified()
-        .ok()
-        .and_then(|m| SystemTime::now().duration_since(m).ok())
-        .is_some_and(|age| age > STALE_AFTER);
-    let dead_here = std::fs::read_to_string(path).ok().is_some_and(|owner| {
+    let dead = std::fs::read_to_string(path).ok().is_some_and(|owner| {
         let mut parts = owner.split_whitespace();
         let (Some(h), Some(pid)) = (parts.next(), parts.next()) else {
             return false;
         };
-        h == host() && Path::new("/proc/self").exists() && !Path::new("/proc").join(pid).exists()
+        dead_here(h, pid)
     });
-    untouched || dead_here
+    path.exists() && (untouched(path) || dead)
 }
 
 /// A lock file this process created; removed when dropped.
@@ -189,6 +182,7 @@ impl Drop for Lock {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::batch::atomic::STALE_AFTER;
 
     fn dir(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("oodwatch-locks-{name}-{}", std::process::id()));

@@ -29,6 +29,7 @@ pub use stack::batch::{BatchSpec, predictor_label};
 use crate::backends::AllBackends;
 use crate::recording::recording;
 use crate::result_file::{RESULT_FILE, ResultFile, to_json};
+use atomic::remove_dead_temporaries;
 pub use atomic::write_atomic;
 use calibrations::Group;
 pub use shard::{Shard, ShardSpec};
@@ -203,6 +204,7 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         check_identity(out, spec)?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    remove_dead_temporaries(out);
     write_atomic(
         &out.join(IDENTITY_FILE),
         to_json(&spec.identity())?.as_bytes(),
@@ -416,6 +418,8 @@ fn run_and_write(
         run_one(&AllBackends, prepared, &experiment, &seeded, recorder)
     })?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    // An attempt killed while writing may have left its temporary files.
+    remove_dead_temporaries(&dir);
     let parameters = spec.points[k.point]
         .values
         .iter()
