@@ -91,8 +91,9 @@ fn writer_is_dead(name: &str) -> bool {
     let (Some(_), Some(pid), Some(rest)) = (parts.next(), parts.next(), parts.next()) else {
         return false;
     };
-    rest.strip_suffix(&host())
-        .is_some_and(|r| r.ends_with('.') && dead_here(&host(), pid))
+    let here = host();
+    rest.strip_suffix(&here)
+        .is_some_and(|r| r.ends_with('.') && dead_here(&here, pid))
 }
 
 /// Whether process `pid` of host `h` is one of this host that no longer runs

@@ -100,7 +100,8 @@ fn read(path: &Path, key: &str) -> Option<PreparationFile> {
 }
 
 /// Whether the lock at `path` was left by a dead process: one of this host that
-/// no longer runs, or any that has not touched it for [`STALE_AFTER`](super::atomic::STALE_AFTER).
+/// no longer runs, or any that has not touched it for
+/// [`STALE_AFTER`](super::atomic::STALE_AFTER).
 fn is_stale(path: &Path) -> bool {
     let dead = std::fs::read_to_string(path).ok().is_some_and(|owner| {
         let mut parts = owner.split_whitespace();
@@ -109,7 +110,7 @@ fn is_stale(path: &Path) -> bool {
         };
         dead_here(h, pid)
     });
-    path.exists() && (untouched(path) || dead)
+    untouched(path) || dead
 }
 
 /// A lock file this process created; removed when dropped.

@@ -106,17 +106,16 @@ mod tests {
                 .and_then(|b| b.load())
                 .expect("built-in");
             let mut backend = NativeBackend::from_scenario(&scenario).expect("reset");
-            let mut changes = 0;
             for _ in 0..scenario.steps() {
                 backend.step().expect("step");
                 let world = backend.world.as_mut().expect("reset");
                 let kept = world.order.clone();
                 world.rebuild_order();
                 assert_eq!(kept, world.order, "{name} at step {}", world.step);
-                changes = world.stats.lane_changes + world.stats.exited;
             }
             let world = backend.world.as_ref().expect("reset");
             assert_eq!(world.reorder.rebuilt, 0, "{name}");
+            let changes = world.stats.lane_changes + world.stats.exited;
             assert!(changes > 0, "{name} changes nothing");
         }
     }
