@@ -268,6 +268,9 @@ struct Run<'a> {
     walk: &'a mut Walk,
     xs: &'a [f64],
     out: &'a mut Vec<f64>,
+    /// The processor's AVX2, when it has it, for the walk's blocks.
+    #[cfg(target_arch = "x86_64")]
+    avx: Option<pulp::x86::V3>,
 }
 
 impl WithSimd for Run<'_> {
@@ -281,6 +284,11 @@ impl WithSimd for Run<'_> {
         for xs in self.xs.chunks(RUN_BLOCK) {
             let ratios = &mut ratios[..xs.len()];
             self.llr.ratios_into(xs, ratios);
+            #[cfg(target_arch = "x86_64")]
+            if let Some(simd) = self.avx {
+                skipped += self.walk.run_avx(simd, ratios, self.out);
+                continue;
+            }
             skipped += self.walk.run(ratios, self.out);
         }
         skipped
@@ -298,6 +306,8 @@ impl Detector for Cusum {
             walk: &mut self.walk,
             xs,
             out,
+            #[cfg(target_arch = "x86_64")]
+            avx: pulp::x86::V3::try_new(),
         };
         self.skipped += Arch::new().dispatch(run);
         !xs.is_empty() && self.alarmed()

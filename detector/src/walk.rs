@@ -6,7 +6,11 @@
 //! same sum to rounding; over a whole block it lets the ratios' partial sums be
 //! formed apart from the walk, so that consecutive blocks wait on each other only
 //! through one addition. A run over many ratios ([`Walk::run`]) takes whole blocks
-//! at a time and is, bit for bit, the same as [`Walk::step`] on each ratio.
+//! at a time (with AVX2, four side by side: [`Walk::run_avx`]) and is, bit for
+//! bit, the same as [`Walk::step`] on each ratio.
+
+#[cfg(target_arch = "x86_64")]
+mod avx;
 
 /// Ratios per block of the running sum.
 const BLOCK: usize = 8;
@@ -86,18 +90,24 @@ impl Walk {
         };
     }
 
+    /// A block's own running sums, as [`step`](Self::step) forms them from a
+    /// partial sum of zero (−0 becomes +0).
+    #[inline(always)]
+    fn block_sums(r: &[f64; BLOCK]) -> [f64; BLOCK] {
+        let mut p = *r;
+        p[0] += 0.0;
+        for j in 1..BLOCK {
+            p[j] = p[j - 1] + r[j];
+        }
+        p
+    }
+
     /// A whole block from a block boundary: the statistics after each of its
     /// ratios, as [`step`](Self::step) on each would give them; `None`, the state
     /// untouched, when a ratio is NaN or the sum would leave `[−REBASE, REBASE]`.
     #[inline(always)]
     fn block(&mut self, r: &[f64; BLOCK]) -> Option<[f64; BLOCK]> {
-        let mut p = *r;
-        // As `step` forms it, from a partial sum of zero (−0 becomes +0).
-        p[0] += 0.0;
-        for j in 1..BLOCK {
-            p[j] = p[j - 1] + r[j];
-        }
-        let s = p.map(|p| self.base + p);
+        let s = Self::block_sums(r).map(|p| self.base + p);
         // NaN fails the comparison too.
         if !s.iter().all(|s| s.abs() <= REBASE) {
             return None;
@@ -118,18 +128,23 @@ impl Walk {
     /// skipped. Whole blocks without NaN or rebase go in one piece.
     #[inline(always)]
     pub(crate) fn run(&mut self, ratios: &[f64], out: &mut Vec<f64>) -> u64 {
+        self.run_with(ratios, out, Scalar)
+    }
+
+    /// [`run`](Self::run) with `blocks` taking the whole blocks.
+    #[inline(always)]
+    fn run_with(&mut self, ratios: &[f64], out: &mut Vec<f64>, blocks: impl Blocks) -> u64 {
         let mut walk = *self;
         let mut skipped = 0;
         let mut i = 0;
         out.reserve(ratios.len());
         while i < ratios.len() {
-            if walk.filled == 0
-                && let Some(r) = ratios[i..].first_chunk::<BLOCK>()
-                && let Some(w) = walk.block(r)
-            {
-                out.extend_from_slice(&w);
-                i += BLOCK;
-                continue;
+            if walk.filled == 0 {
+                let done = blocks.whole_blocks(&mut walk, &ratios[i..], out);
+                if done > 0 {
+                    i += done;
+                    continue;
+                }
             }
             let r = ratios[i];
             if r.is_nan() {
@@ -145,15 +160,43 @@ impl Walk {
     }
 }
 
+/// A way to walk whole blocks. A trait rather than a closure: a closure is
+/// compiled without the instruction set its caller enables, and SIMD calls in it
+/// would not be inlined.
+trait Blocks: Copy {
+    /// From a block boundary, walks as many whole blocks from the start of
+    /// `ratios` as hold no NaN and keep the sum within `[−REBASE, REBASE]`,
+    /// appending their statistics to `out` as [`Walk::block`] gives them, and
+    /// returns how many ratios that took (0: none, the walk untouched).
+    fn whole_blocks(self, walk: &mut Walk, ratios: &[f64], out: &mut Vec<f64>) -> usize;
+}
+
+/// Blocks walked ratio by ratio.
+#[derive(Clone, Copy)]
+struct Scalar;
+
+impl Blocks for Scalar {
+    #[inline(always)]
+    fn whole_blocks(self, walk: &mut Walk, ratios: &[f64], out: &mut Vec<f64>) -> usize {
+        let mut done = 0;
+        while let Some(r) = ratios[done..].first_chunk::<BLOCK>()
+            && let Some(w) = walk.block(r)
+        {
+            out.extend_from_slice(&w);
+            done += BLOCK;
+        }
+        done
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A run is the same, bit for bit, as stepping ratio by ratio, across NaN
-    /// (skipped, which shifts the blocks), rebases at both ends and starts in
-    /// the middle of a block.
-    #[test]
-    fn a_run_is_its_steps_bit_for_bit() {
+    /// Ratios that test a run: NaN (skipped, which shifts the blocks), rebases at
+    /// both ends, negative zeros, and stretches whose sums repeat exactly (ties
+    /// of the running minimum).
+    fn awkward_ratios() -> Vec<f64> {
         let mut ratios: Vec<f64> = (0..5000)
             .map(|i| ((i as f64) * 0.7).sin() * 3.0 - if i < 2500 { 1.0 } else { -1.0 })
             .collect();
@@ -164,13 +207,24 @@ mod tests {
         // A negative zero where a block starts and inside one.
         ratios[2400] = -0.0;
         ratios[2403] = -0.0;
+        // Sums going up and down by the same exact steps.
+        for (k, r) in ratios[3000..3400].iter_mut().enumerate() {
+            *r = [0.5, -0.5, -0.25, 0.25, -0.0, 0.0][k % 6];
+        }
+        ratios
+    }
+
+    /// `run` is the same, bit for bit, as stepping ratio by ratio from every
+    /// start within a block.
+    fn check_run(name: &str, run: impl Fn(&mut Walk, &[f64], &mut Vec<f64>) -> u64) {
+        let ratios = awkward_ratios();
         for start in 0..BLOCK + 1 {
             let mut stepped = Walk::default();
             let mut expected = Vec::new();
             for &r in ratios[..start].iter().filter(|r| !r.is_nan()) {
                 stepped.step(r);
             }
-            let mut run = stepped;
+            let mut walk = stepped;
             let mut skipped = 0;
             for &r in &ratios[start..] {
                 if r.is_nan() {
@@ -181,10 +235,27 @@ mod tests {
                 expected.push(stepped.statistic.to_bits());
             }
             let mut walked = Vec::new();
-            assert_eq!(run.run(&ratios[start..], &mut walked), skipped);
+            assert_eq!(run(&mut walk, &ratios[start..], &mut walked), skipped);
             let got: Vec<u64> = walked.iter().map(|w| w.to_bits()).collect();
-            assert_eq!(got, expected, "start {start}");
-            assert_eq!(run, stepped);
+            assert_eq!(got, expected, "{name}, start {start}");
+            assert_eq!(walk, stepped, "{name}, start {start}");
         }
+    }
+
+    #[test]
+    fn a_run_is_its_steps_bit_for_bit() {
+        check_run("run", |walk, ratios, out| walk.run(ratios, out));
+    }
+
+    #[test]
+    fn a_run_in_avx2_lanes_is_its_steps_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(simd) = pulp::x86::V3::try_new() {
+            check_run("run_avx", |walk, ratios, out| {
+                walk.run_avx(simd, ratios, out)
+            });
+            return;
+        }
+        println!("skipped: this processor has no AVX2");
     }
 }
