@@ -207,8 +207,10 @@ mod tests {
         // A negative zero where a block starts and inside one.
         ratios[2400] = -0.0;
         ratios[2403] = -0.0;
-        // Sums going up and down by the same exact steps.
-        for (k, r) in ratios[3000..3400].iter_mut().enumerate() {
+        // Sums going up and down by the same exact steps, ties of the running
+        // minimum and negative zeros, where the sum stays within REBASE (after
+        // the 1e6 at 2000, every step rebases and no whole block is walked).
+        for (k, r) in ratios[1100..1500].iter_mut().enumerate() {
             *r = [0.5, -0.5, -0.25, 0.25, -0.0, 0.0][k % 6];
         }
         ratios

@@ -9,7 +9,7 @@ use core::arch::x86_64::__m256d;
 
 use pulp::x86::V3;
 
-use super::{BLOCK, Blocks, REBASE, Walk};
+use super::{BLOCK, Blocks, REBASE, Scalar, Walk};
 
 /// Blocks walked side by side.
 const LANES: usize = 4;
@@ -52,13 +52,8 @@ impl Blocks for Avx {
             out.extend_from_slice(&w);
             done += GROUP;
         }
-        while let Some(r) = ratios[done..].first_chunk::<BLOCK>()
-            && let Some(w) = walk.block(r)
-        {
-            out.extend_from_slice(&w);
-            done += BLOCK;
-        }
-        done
+        // Fewer than a group left, or a group that would rebase: block by block.
+        done + Scalar.whole_blocks(walk, &ratios[done..], out)
     }
 }
 
