@@ -14,6 +14,9 @@ export OODWATCH_CACHE_DIR=""
 echo "== import circles between source files"
 python3 scripts/module_cycles.py
 python3 -m unittest -q scripts/test_module_cycles.py
+echo "== feature unification: the lean build reuses the default build's dependencies"
+python3 scripts/feature_unification.py
+python3 -m unittest -q scripts/test_feature_unification.py
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy (warnings are errors)"
