@@ -3,28 +3,30 @@
 # Run from anywhere; needs only the Rust toolchain (plus what this script installs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each phase's heading says when it began, in seconds since the start.
+phase() { echo "== $* (at ${SECONDS} s)"; }
 
-echo "== Python environment of the sumo and highway-env backends (.venv)"
+phase "Python environment of the sumo and highway-env backends (.venv)"
 scripts/setup-python.sh
 export OODWATCH_VENV="$PWD/.venv"
 # No cache of system-level calibrations: every test computes its own (the test
 # of the cache names its own folder).
 export OODWATCH_CACHE_DIR=""
 
-echo "== import circles between source files"
+phase "import circles between source files"
 python3 scripts/module_cycles.py
 python3 -m unittest -q scripts/test_module_cycles.py
-echo "== feature unification: the lean build reuses the default build's dependencies"
+phase "feature unification: the lean build reuses the default build's dependencies"
 python3 scripts/feature_unification.py
 python3 -m unittest -q scripts/test_feature_unification.py
-echo "== cargo fmt --check"
+phase "cargo fmt --check"
 cargo fmt --all -- --check
-echo "== cargo clippy (warnings are errors)"
+phase "cargo clippy (warnings are errors)"
 cargo clippy --workspace --all-targets -- -D warnings
 cargo clippy -p oodwatch --all-targets --no-default-features -- -D warnings
-echo "== cargo doc (warnings are errors)"
+phase "cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
-echo "== lean build (no default features)"
+phase "lean build (no default features)"
 # Without the python and rerun features: no libpython, and a demo without its
 # recording. Built before `cargo test`, whose build of the full binary comes last.
 target_dir="${CARGO_TARGET_DIR:-target}"
@@ -60,9 +62,9 @@ rm -rf "$lean_out"
 # The end-to-end tests of a build without the default features (compiled out of
 # the default build).
 cargo test -p oodwatch --no-default-features --test cli_features
-echo "== cargo test"
+phase "cargo test"
 cargo test --workspace
-echo "== Python package (python/oodwatch): build, lints, pytest"
+phase "Python package (python/oodwatch): build, lints, pytest"
 scripts/setup-python-package.sh
 cargo fmt --manifest-path python/oodwatch/Cargo.toml -- --check
 PYO3_PYTHON="$OODWATCH_VENV/bin/python" \
@@ -70,7 +72,7 @@ PYO3_PYTHON="$OODWATCH_VENV/bin/python" \
 # The comparisons with the command line run the binary `cargo test` just built.
 OODWATCH_BIN="$PWD/$target_dir/debug/oodwatch" \
     "$OODWATCH_VENV/bin/python" -m pytest -q -rs python/oodwatch/tests
-echo "== a sharded batch on a one-node Slurm cluster (scripts/slurm-local.sh)"
+phase "a sharded batch on a one-node Slurm cluster (scripts/slurm-local.sh)"
 if [ "$(id -u)" -ne 0 ] || ! command -v apt-get >/dev/null; then
     echo "notice: not root on a Debian-like system: the Slurm test is skipped"
 else
@@ -82,3 +84,4 @@ else
         exit "$status"
     fi
 fi
+phase "all passed"
