@@ -46,15 +46,21 @@ def differences(lean_target, full_target, lean_all, full_all):
         if package.startswith("oodwatch "):
             continue
         full = full_target.get(package, [])
-        if sorted(map(sorted, entries)) != sorted(map(sorted, full)):
-            missing = set().union(*full) - set().union(*entries) if full else set()
+        if not full:
+            messages.append(f"{package}: in the lean build but not in the default build")
+        elif sorted(map(sorted, entries)) != sorted(map(sorted, full)):
+            missing = set().union(*full) - set().union(*entries)
             messages.append(f"{package}: the lean build's features {sorted(set().union(*entries))}"
                             f" are not the default build's {sorted(set().union(*full))}"
                             f" (add {sorted(missing)} under [dependencies])")
     for package, entries in sorted(lean_all.items()):
-        if package.startswith("oodwatch ") or package in lean_target:
+        if package.startswith("oodwatch "):
             continue
         for features in entries:
+            # The target side's set was compared above; any other set of the
+            # package is a host side's.
+            if features in lean_target.get(package, []):
+                continue
             if features not in full_all.get(package, []):
                 options = [sorted(f) for f in full_all.get(package, [])]
                 messages.append(f"{package} (build side): the lean build's features"

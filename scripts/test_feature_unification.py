@@ -37,6 +37,17 @@ class Differences(unittest.TestCase):
         self.assertEqual(len(found), 1)
         self.assertIn("syn v2.0.119 (build side)", found[0])
 
+    def test_a_build_side_feature_of_a_package_on_both_sides_is_named(self):
+        # serde is a target dependency and a build script's: its host-side set is
+        # checked too, not only its target-side one.
+        full_target = parse("serde v1.0.230|rc,std\n")
+        full_all = parse("serde v1.0.230|rc,std\nserde v1.0.230|derive,std\n")
+        lean_target = parse("serde v1.0.230|rc,std\n")
+        lean_all = parse("serde v1.0.230|rc,std\nserde v1.0.230|std\n")
+        found = differences(lean_target, full_target, lean_all, full_all)
+        self.assertEqual(len(found), 1)
+        self.assertIn("serde v1.0.230 (build side)", found[0])
+
 
 if __name__ == "__main__":
     unittest.main()
