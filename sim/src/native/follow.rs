@@ -22,6 +22,9 @@ const DIVERGE_M: f64 = 8.0;
 /// new lane's centre is larger than this.
 pub(crate) const GHOST_OFFSET_M: f64 = 0.5;
 
+/// Lists up to this long are searched by [`World::behind_count`] with a count.
+const LINEAR_SEARCH_MAX: usize = 48;
+
 /// Below this speed a driver ignores the random acceleration.
 const NOISE_MIN_SPEED_MPS: f64 = 2.0;
 
@@ -73,6 +76,15 @@ impl World {
         }
     }
 
+    /// Where a vehicle at arc length `s` stands in `list` (sorted by arc
+    /// length): how many of its vehicles are behind `s`, as `partition_point`
+    /// finds. A road lane holds a few dozen vehicles, for which a count that
+    /// does not branch on each comparison is quicker than a binary search
+    /// (whose every step waits for the load before).
+    pub(crate) fn behind_count(&self, list: &[usize], s: f64) -> usize {
+        count_behind(list, s, |j| self.vehicles[j].s_m)
+    }
+
     /// How fast vehicle `j` goes as the driver of vehicle `by` sees it: its
     /// speed one reaction time of that driver ago (the gap it sees at once).
     pub(crate) fn seen_speed(&self, j: usize, by: usize) -> f64 {
@@ -91,15 +103,17 @@ impl World {
     /// The nearest ghost ahead of vehicle `i` on `lane`, as a leader.
     pub(crate) fn ghost_leader(&self, lane: LaneIndex, i: usize) -> Option<Leader> {
         let v = &self.vehicles[i];
-        self.ghosts[lane]
+        // The nearest first (the first of equals), then how fast it is seen.
+        let (k, gap_m) = self.ghosts[lane]
             .iter()
             .map(|&g| (g, &self.vehicles[g]))
             .filter(|(_, g)| g.id != v.id && g.s_m > v.s_m)
-            .map(|(k, g)| Leader {
-                gap_m: g.s_m - v.s_m - (g.length_m + v.length_m) / 2.0,
-                speed_mps: self.seen_speed(k, i),
-            })
-            .min_by(|a, b| a.gap_m.total_cmp(&b.gap_m))
+            .map(|(k, g)| (k, g.s_m - v.s_m - (g.length_m + v.length_m) / 2.0))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        Some(Leader {
+            gap_m,
+            speed_mps: self.seen_speed(k, i),
+        })
     }
 
     /// While vehicle `i` changes lanes and its body is still partly in the lane it
@@ -112,7 +126,7 @@ impl World {
             return None;
         }
         let list = &self.order[from];
-        let start = list.partition_point(|&j| self.vehicles[j].s_m < v.s_m);
+        let start = self.behind_count(list, v.s_m);
         match list[start..].iter().find(|&&j| j != i) {
             Some(&j) => {
                 let u = &self.vehicles[j];
@@ -324,13 +338,19 @@ impl World {
                 v.speed_mps = v1;
             }
             if let Some(n) = keep {
-                if v.speeds.len() == n {
-                    v.speeds.pop_front();
-                }
-                v.speeds.push_back(v.speed_mps);
+                v.speeds.push(v.speed_mps, n);
             }
         }
     }
+}
+
+/// How many entries of `list`, sorted by `arc_m`, are at an arc length below
+/// `s` ([`World::behind_count`]).
+fn count_behind(list: &[usize], s: f64, arc_m: impl Fn(usize) -> f64) -> usize {
+    if list.len() > LINEAR_SEARCH_MAX {
+        return list.partition_point(|&j| arc_m(j) < s);
+    }
+    list.iter().map(|&j| usize::from(arc_m(j) < s)).sum()
 }
 
 /// A reaction time in whole steps of `step_s` (`None` for no reaction time).
@@ -355,4 +375,35 @@ fn stop_within(
         speed_mps: 0.0,
     };
     idm_accel_with(p, braking_scale, speed_mps, desired_mps, Some(stop))
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    proptest! {
+        /// The count finds where a binary search does, in short lists and in
+        /// long ones, with ties and with `s` on an entry.
+        #[test]
+        fn the_count_is_the_partition_point(
+            mut arcs in prop::collection::vec(0u8..40, 0..120),
+            probe in 0u8..42,
+            on_entry in any::<bool>(),
+        ) {
+            arcs.sort_unstable();
+            let arc_m = |j: usize| f64::from(arcs[j]);
+            let list: Vec<usize> = (0..arcs.len()).collect();
+            let s = if on_entry && !arcs.is_empty() {
+                arc_m(usize::from(probe) % arcs.len())
+            } else {
+                f64::from(probe) - 0.5
+            };
+            prop_assert_eq!(
+                count_behind(&list, s, arc_m),
+                list.partition_point(|&j| arc_m(j) < s)
+            );
+        }
+    }
 }

@@ -45,11 +45,32 @@ impl World {
     fn slot_of(&self, lane: LaneIndex, i: usize) -> Option<usize> {
         let list = &self.order[lane];
         let s = self.vehicles[i].s_m;
-        let start = list.partition_point(|&j| self.vehicles[j].s_m < s);
+        let start = self.behind_count(list, s);
         list[start..]
             .iter()
             .position(|&j| j == i)
             .map(|offset| start + offset)
+    }
+
+    /// Notes where each vehicle of `lane`'s list stands in it, for
+    /// [`slot`](Self::slot).
+    fn note_slots(&mut self, lane: LaneIndex) {
+        for (k, &j) in self.order[lane].iter().enumerate() {
+            self.slots[j] = k;
+        }
+    }
+
+    /// What [`slot_of`](Self::slot_of) finds for vehicle `i` in its own lane,
+    /// from the positions [`note_slots`](Self::note_slots) noted.
+    fn slot(&self, i: usize) -> Option<usize> {
+        let lane = self.vehicles[i].lane;
+        let slot = self
+            .slots
+            .get(i)
+            .filter(|&&k| self.order[lane].get(k) == Some(&i))
+            .copied();
+        debug_assert_eq!(slot, self.slot_of(lane, i), "noted slots out of date");
+        slot
     }
 
     fn idm_of(&self, i: usize, leader: Option<Leader>) -> f64 {
@@ -90,7 +111,7 @@ impl World {
         let v = &self.vehicles[i];
         let list = &self.order[v.lane];
         let tl = &self.order[target];
-        let p = tl.partition_point(|&j| self.vehicles[j].s_m < v.s_m);
+        let p = self.behind_count(tl, v.s_m);
         let new_leader_idx = tl.get(p).copied();
         let new_follower = self.behind(target, p, i);
         let own = &v.driver;
@@ -227,6 +248,13 @@ impl World {
     pub(crate) fn lane_changes(&mut self) {
         let t = self.time_s();
         let every = (MOBIL_INTERVAL_S / self.step_s).round().max(1.0) as u64;
+        // Where each vehicle stands in its lane, noted once for the pass (and
+        // again for the two lanes a change alters) instead of searched for.
+        self.slots.clear();
+        self.slots.resize(self.vehicles.len(), usize::MAX);
+        for lane in 0..self.order.len() {
+            self.note_slots(lane);
+        }
         for i in 0..self.vehicles.len() {
             let v = &self.vehicles[i];
             let due = (self.step + u64::from(v.id)).is_multiple_of(every);
@@ -243,7 +271,7 @@ impl World {
             if !eligible {
                 continue;
             }
-            let Some(slot) = self.slot_of(v.lane, i) else {
+            let Some(slot) = self.slot(i) else {
                 continue;
             };
             let left = lane
@@ -258,7 +286,10 @@ impl World {
             };
             if let Some(o) = best {
                 let duration = self.draw_lane_change_s();
+                let from = self.vehicles[i].lane;
                 self.change_lane(i, o.target, o.slot, duration);
+                self.note_slots(from);
+                self.note_slots(o.target);
                 self.vehicles[i].accel_mps2 = self.vehicles[i].accel_mps2.min(o.own_after);
             }
         }
@@ -286,6 +317,6 @@ impl World {
     /// The list position vehicle `i` would take in `lane`.
     pub(crate) fn slot_in(&self, lane: LaneIndex, i: usize) -> usize {
         let s = self.vehicles[i].s_m;
-        self.order[lane].partition_point(|&j| self.vehicles[j].s_m < s)
+        self.behind_count(&self.order[lane], s)
     }
 }

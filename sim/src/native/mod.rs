@@ -111,6 +111,7 @@ impl TrafficBackend for NativeBackend {
             order: vec![Vec::new(); lanes],
             reorder: Reorder::default(),
             ghosts: vec![Vec::new(); lanes],
+            slots: Vec::new(),
             step: 0,
             step_s: scenario.step_s(),
             rng: Pcg64::seed_from_u64(scenario.seed()),

@@ -1,7 +1,5 @@
 //! The state of one vehicle in the native simulator.
 
-use std::collections::VecDeque;
-
 use scenarios::{DriverParams, Turn};
 
 use crate::frame::AgentId;
@@ -51,32 +49,76 @@ pub(crate) fn history_len(step_s: f64) -> usize {
     (scenarios::MAX_REACTION_S / step_s).ceil() as usize + 1
 }
 
+/// A vehicle's speeds at the last steps: at most `keep` of them (the
+/// [`history_len`] of the world), in a ring whose length is a power of two so
+/// that a step back is a mask.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SpeedHistory {
+    /// Empty until the first speed comes.
+    ring: Vec<f64>,
+    /// Where the newest speed is.
+    newest: usize,
+    /// How many speeds are kept (at most `keep`).
+    len: usize,
+}
+
+impl SpeedHistory {
+    /// Adds the newest speed, forgetting the oldest beyond `keep`.
+    pub fn push(&mut self, speed_mps: f64, keep: usize) {
+        if self.ring.is_empty() {
+            self.ring = vec![0.0; keep.max(1).next_power_of_two()];
+        }
+        let mask = self.ring.len() - 1;
+        self.newest = (self.newest + 1) & mask;
+        self.ring[self.newest] = speed_mps;
+        self.len = (self.len + 1).min(keep);
+    }
+
+    /// The speed `steps` steps ago (the oldest kept, when it is younger);
+    /// `None` before the first.
+    pub fn steps_ago(&self, steps: usize) -> Option<f64> {
+        let back = steps.min(self.len.checked_sub(1)?);
+        let mask = self.ring.len() - 1;
+        Some(self.ring[self.newest.wrapping_sub(back) & mask])
+    }
+}
+
 /// One vehicle. `s_m` is the arc length of its centre along `lane`.
 #[derive(Clone, Debug)]
+// Laid out in this order, what every step reads of a vehicle first: a search
+// of a lane's list reads `s_m` alone, a follower reads its leader's first
+// two cache lines.
+#[repr(C)]
 pub(crate) struct Vehicle {
-    pub id: AgentId,
-    pub lane: LaneIndex,
     pub s_m: f64,
     pub speed_mps: f64,
-    pub accel_mps2: f64,
     pub length_m: f64,
-    pub width_m: f64,
-    pub desired_mps: f64,
+    pub lane: LaneIndex,
+    pub accel_mps2: f64,
+    pub id: AgentId,
     pub turn: Turn,
     /// Whether MOBIL may change its lane.
     pub mobil: bool,
-    /// The driver's IDM and MOBIL parameters.
-    pub driver: DriverParams,
+    /// Under a deviation: no discretionary lane changes any more.
+    pub scripted: bool,
+    /// Marked for removal at the end of the step.
+    pub gone: bool,
     /// The driver's [`braking_scale`](crate::idm::braking_scale).
     pub braking_scale: f64,
+    pub desired_mps: f64,
+    /// Its speeds at the last steps, newest last (kept only when some driver
+    /// has a reaction time): what followers who see it late see.
+    pub speeds: SpeedHistory,
     /// The driver's reaction time in steps (`None`: none), for a vehicle
     /// other than the ego (whose reaction comes from its command).
     pub reaction_steps: Option<usize>,
     /// The driver's random acceleration now (AR(1) in time).
     pub noise_mps2: f64,
-    /// Its speeds at the last steps, newest last (kept only when some driver
-    /// has a reaction time): what followers who see it late see.
-    pub speeds: VecDeque<f64>,
+    /// No discretionary lane change before this time.
+    pub calm_until_s: f64,
+    /// The driver's IDM and MOBIL parameters.
+    pub driver: DriverParams,
+    pub width_m: f64,
     /// A lane change in progress: offset from the new lane's centre, towards 0.
     pub lane_change: Option<Ramp>,
     /// The lane a lane change in progress started from.
@@ -85,10 +127,6 @@ pub(crate) struct Vehicle {
     pub drift: Option<Ramp>,
     /// A braking deviation: until when, and how hard.
     pub braking: Option<(f64, f64)>,
-    /// Under a deviation: no discretionary lane changes any more.
-    pub scripted: bool,
-    /// No discretionary lane change before this time.
-    pub calm_until_s: f64,
     /// Right of way at the next intersection has been granted for this connector.
     pub grant: Option<LaneIndex>,
     /// Vehicles that were let through ahead of this one in a conflict zone; it
@@ -96,8 +134,6 @@ pub(crate) struct Vehicle {
     pub yield_to: Vec<Yield>,
     /// When it first asked for the right of way at the coming intersection.
     pub request_s: Option<f64>,
-    /// Marked for removal at the end of the step.
-    pub gone: bool,
 }
 
 impl Vehicle {
@@ -118,11 +154,7 @@ impl Vehicle {
 
     /// Its speed `steps` steps ago (the oldest kept, when it is younger).
     pub fn speed_steps_ago(&self, steps: usize) -> f64 {
-        let n = self.speeds.len();
-        if n == 0 {
-            return self.speed_mps;
-        }
-        self.speeds[n - 1 - steps.min(n - 1)]
+        self.speeds.steps_ago(steps).unwrap_or(self.speed_mps)
     }
 
     /// Total lateral offset from the lane centre (positive left) and its rate.
@@ -130,5 +162,41 @@ impl Vehicle {
         let (a, ra) = self.lane_change.map_or((0.0, 0.0), |r| r.at(t));
         let (b, rb) = self.drift.map_or((0.0, 0.0), |r| r.at(t));
         (a + b, ra + rb)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::VecDeque;
+
+    use proptest::prelude::*;
+
+    use super::*;
+
+    proptest! {
+        /// The ring answers as a queue of the last `keep` speeds does, before
+        /// it is full and after it has wrapped.
+        #[test]
+        fn the_ring_keeps_the_last_speeds(
+            keep in 1usize..40,
+            pushes in 0usize..100,
+            steps in 0usize..45,
+        ) {
+            let (mut ring, mut queue) = (SpeedHistory::default(), VecDeque::new());
+            for k in 0..pushes {
+                let speed = k as f64;
+                ring.push(speed, keep);
+                if queue.len() == keep {
+                    queue.pop_front();
+                }
+                queue.push_back(speed);
+                let n = queue.len();
+                let expected = queue[n - 1 - steps.min(n - 1)];
+                prop_assert_eq!(ring.steps_ago(steps), Some(expected));
+            }
+            if pushes == 0 {
+                prop_assert_eq!(ring.steps_ago(steps), None);
+            }
+        }
     }
 }

@@ -47,6 +47,9 @@ pub(crate) struct World {
     pub(super) reorder: Reorder,
     /// Per lane: vehicles changing away from it whose bodies are still partly in it.
     pub(super) ghosts: Vec<Vec<usize>>,
+    /// Each vehicle's position in its lane's list, kept during a MOBIL pass
+    /// (see [`World::lane_changes`]).
+    pub(super) slots: Vec<usize>,
     pub(super) step: u64,
     pub(super) step_s: f64,
     pub(super) rng: Pcg64,
