@@ -49,7 +49,7 @@ impl Predictor for ConstantVelocity {
             .minus(history[0])
             .scaled(1.0 / (history.len() - 1) as f64);
         out.clear();
-        out.extend((1..=self.horizon).map(|k| last.plus(step.scaled(k as f64))));
+        out.extend((1..self.horizon + 1).map(|k| last.plus(step.scaled(k as f64))));
         Ok(())
     }
 }

@@ -21,9 +21,9 @@
 //! the clean prediction as the objective, since the attacker cannot know the future);
 //! the errors are still scored against the unperturbed positions.
 //!
-//! **Steps.** Each frame is tracking (which agents are followed), then per track
-//! scoring (the prediction due now) and prediction (the next one, prepared),
-//! then detection (the frame's errors into the detectors, all tracks together:
+//! **Steps.** Each frame is tracking (which agents are followed), then scoring
+//! (each track's prediction due now), then prediction (each track's next one,
+//! prepared), then detection (the frame's errors into the detectors, all tracks together:
 //! each track's own, or with [`Fusion::Sum`] each slot's one detector of the scene)
 //! and the predictions themselves, scheduled; point buffers are recycled, so a
 //! frame allocates nothing in steady state.
@@ -157,11 +157,16 @@ impl<'p> Monitor<'p> {
             .update(observed, truth, k, &self.config, capacity, &mut self.pool);
         self.predicted.clear();
         self.scored.clear();
+        // Scoring first, every track, then preparing: in a loop of its own the
+        // square roots of one track's errors overlap with the next track's.
         for (i, track) in self.tracks.iter_mut().enumerate() {
             let (pool, step) = (&mut self.pool, &mut self.step);
             if let Some(errors) = scoring::score_due(track, scored, pool, step) {
                 self.scored.push((i, errors));
             }
+        }
+        for (i, track) in self.tracks.iter_mut().enumerate() {
+            let (pool, step) = (&mut self.pool, &mut self.step);
             let plans = &self.config.perturbations;
             if prediction::prepare(self.predictor, window.0, track, plans, pool, step)? {
                 self.predicted.push(i);

@@ -84,7 +84,9 @@ pub(super) fn schedule(
 ) {
     let mut pending = pool.take();
     pending.clear();
-    pending.extend_from_slice(&prediction.predicted);
+    // Point by point: a prediction is a handful of points, for which a call of
+    // `memcpy` costs more than the copy.
+    pending.extend(prediction.predicted.iter().copied());
     track.schedule(frame, pending, horizon);
 }
 
