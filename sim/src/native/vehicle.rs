@@ -106,8 +106,8 @@ pub(crate) struct Vehicle {
     /// The driver's [`braking_scale`](crate::idm::braking_scale).
     pub braking_scale: f64,
     pub desired_mps: f64,
-    /// Its speeds at the last steps, newest last (kept only when some driver
-    /// has a reaction time): what followers who see it late see.
+    /// Its speeds at the last steps (kept only when some driver has a
+    /// reaction time): what followers who see it late see.
     pub speeds: SpeedHistory,
     /// The driver's reaction time in steps (`None`: none), for a vehicle
     /// other than the ego (whose reaction comes from its command).
