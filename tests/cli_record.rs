@@ -149,7 +149,8 @@ fn run_records_the_documented_entities_on_one_timeline() {
     }
 
     // The error streams and W_t: one sample per score of the target (agent 1), the
-    // detectors only from the end of the settling time on.
+    // detectors only from the end of the settling time on; with the default fusion
+    // (`sum`) W_t is the scene's detector's.
     let stream = std::fs::read_to_string(out.join("stream.csv")).unwrap();
     let times: Vec<f64> = stream
         .lines()
@@ -165,7 +166,7 @@ fn run_records_the_documented_entities_on_one_timeline() {
         );
     }
     for detector in ["mix", "zscore"] {
-        let w = format!("/detectors/{detector}/agent_1");
+        let w = format!("/detectors/{detector}/scene");
         assert_eq!(count(&w, "Scalars"), settled, "{w}");
         assert_eq!(count(&w, "SeriesLines"), 1, "{w}");
         let b = format!("/detectors/{detector}/threshold");
@@ -193,7 +194,8 @@ fn batch_records_each_run_on_request() {
         &spec,
         format!(
             "[batch]\nscenarios = [\"{}\"]\nseeds = {{ first = 1, count = 2 }}\n\
-             detectors = [\"mix\"]\nhandover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n",
+             detectors = [\"mix\"]\nhandover = [\"mix\"]\ntrials = 200\ncalibration_runs = 1\ncalibration_hours = 0.5\nvalidation_hours = 0.5\nmtfa_hours = 0.05\n\
+             fusion = \"max\"\n",
             scenario.display()
         ),
     )
@@ -213,6 +215,7 @@ fn batch_records_each_run_on_request() {
         let file = runs.join(seed).join("recording.rrd");
         rrd(&["verify"], &file);
         let rows = rows(&file);
+        // With `fusion = "max"` each agent has its own detectors, and entities.
         assert!(
             rows.contains_key(&("/detectors/mix/agent_1".into(), "Scalars".into())),
             "{rows:?}"

@@ -42,7 +42,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
         "--metric",
         "fde",
         "--fusion",
-        "sum",
+        "max",
     ]);
     args.extend(FAST);
     let out = ok(&oodwatch(&args));
@@ -71,7 +71,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
     assert_eq!(results["schema_version"], 8);
     assert_eq!(results["settings"]["metric"], "fde");
-    assert_eq!(results["settings"]["fusion"], "sum");
+    assert_eq!(results["settings"]["fusion"], "max");
     assert_eq!(results["metric"], "fde");
     assert_eq!(results["predictor"], "ridge");
     assert_eq!(results["outcomes"].as_array().unwrap().len(), 3);

@@ -111,6 +111,13 @@ impl Scenario {
     pub fn monitor(&self) -> &Monitor {
         &self.monitor
     }
+    /// The same scenario with the monitor watching as `monitor` says. The ids a
+    /// [`Monitor::Target`] or [`Monitor::Agents`] names are not checked here.
+    #[must_use]
+    pub fn with_monitor(mut self, monitor: Monitor) -> Self {
+        self.monitor = monitor;
+        self
+    }
     /// Injected deviations, sorted by start time.
     pub fn deviations(&self) -> &[Deviation] {
         &self.deviations

@@ -237,7 +237,7 @@ impl Default for RunOptions {
             calibration_hours: 100.0,
             validation_hours: 25.0,
             score_frames: None,
-            fusion: Fusion::Max,
+            fusion: Fusion::default(),
             warning_mtfa_hours: None,
         }
     }

@@ -61,7 +61,7 @@ impl ExperimentConfig {
             perturbation_search: Search::Gradient { steps: 8 },
             settle_s,
             score_frames: None,
-            fusion: Fusion::Max,
+            fusion: Fusion::default(),
         }
     }
 

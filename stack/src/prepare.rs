@@ -20,7 +20,8 @@ use crate::monitor::{MonitorConfig, Watch};
 use crate::record::Recorder;
 use crate::samples::{record_frames, tracks, windows};
 use crate::sources::{
-    References, backend_for, distinct_runs, reference_backend, references, settle_s,
+    References, backend_for, distinct_runs, reference_backend, references, settle_s, watched_as,
+    watching,
 };
 use crate::system_cache::{self, SystemCache};
 use crate::system_calibration::{ReferenceRuns, SystemSpec, calibrate_system, with_threshold};
@@ -362,6 +363,9 @@ pub struct Plan {
     pub backend: BackendKind,
     predictor: Box<dyn Predictor>,
     refs: References,
+    /// The in-distribution reference watched as the scenario watches: the runs of
+    /// the system-level calibration.
+    watched: Scenario,
 }
 
 impl Plan {
@@ -390,11 +394,13 @@ impl Plan {
             given(&o.id_scenario, "--id-scenario")?,
             given(&o.ood_scenario, "--ood-scenario")?,
         )?;
+        let watched = watched_as(&refs.id, scenario)?;
         Ok(Self {
             spec,
             backend,
             predictor,
             refs,
+            watched,
         })
     }
 
@@ -416,6 +422,7 @@ impl Plan {
             backend,
             predictor,
             refs,
+            watched,
         } = self;
         let o = config.options();
         let requested = o.backend;
@@ -467,6 +474,7 @@ impl Plan {
             ),
             None => format!("{hours} h of {} driving", refs.id.name()),
         };
+        let basis = format!("{basis}, watching {}", watching(watched.monitor()));
         stage(format!(
             "calibrating the {} at system level on {basis}",
             if o.warning_mtfa_hours.is_some() {
@@ -484,8 +492,8 @@ impl Plan {
         };
         let runs = ReferenceRuns {
             backends,
-            reference: &refs.id,
-            backend: reference_backend(&refs.id, requested),
+            reference: &watched,
+            backend: reference_backend(&watched, requested),
             predictor: predictor.as_ref(),
             experiment: &experiment,
         };

@@ -8,7 +8,7 @@
 //! substitution.
 
 use anyhow::bail;
-use scenarios::{OodOnset, Scenario};
+use scenarios::{Monitor, OodOnset, Scenario};
 use sim::BackendKind;
 
 /// The scenario whose monitored errors make the pre-change pool.
@@ -147,4 +147,86 @@ pub fn references(
         None => resolve(OOD_REFERENCE)?,
     };
     Ok(References { id, ood, same })
+}
+
+/// `reference` watched as `scenario`'s `[monitor]` watches. The system-level
+/// calibration sets the threshold of the handover decision as the run makes it:
+/// a scenario watching one target hands over on that one agent's alarms, one
+/// watching a radius on the first of several, so the reference's runs are watched
+/// the same way (its agent of the same id, or every agent within the same
+/// radius), not as the reference itself would watch them.
+///
+/// # Errors
+/// A scenario watching placed agents that a simulated reference does not place.
+pub fn watched_as(reference: &Scenario, scenario: &Scenario) -> anyhow::Result<Scenario> {
+    let monitor = scenario.monitor();
+    let named: &[u32] = match monitor {
+        Monitor::Target { agent } => std::slice::from_ref(agent),
+        Monitor::Agents { agents } => agents,
+        Monitor::Neighbours { .. } | Monitor::All => &[],
+    };
+    if let Some(simulated) = reference.simulated() {
+        let placed = |id: &u32| simulated.agents.iter().any(|a| a.id == *id);
+        if let Some(missing) = named.iter().find(|id| !placed(id)) {
+            bail!(
+                "`{}` watches agent {missing}, which its in-distribution reference `{}` does \
+                 not place: the handover is calibrated on the reference watched as the \
+                 scenario watches, so give an --id-scenario that places an agent {missing}, \
+                 or watch a radius ([monitor] radius_m)",
+                scenario.name(),
+                reference.name()
+            );
+        }
+    }
+    Ok(reference.clone().with_monitor(monitor.clone()))
+}
+
+/// Whom `monitor` watches, in words: "agent 1", "agents 1, 2", "every agent
+/// within 60 m", "every agent".
+pub fn watching(monitor: &Monitor) -> String {
+    match monitor {
+        Monitor::Target { agent } => format!("agent {agent}"),
+        Monitor::Agents { agents } => {
+            let ids: Vec<String> = agents.iter().map(u32::to_string).collect();
+            format!("agents {}", ids.join(", "))
+        }
+        Monitor::Neighbours { radius_m } => format!("every agent within {radius_m} m"),
+        Monitor::All => "every agent".to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn builtin(name: &str) -> Scenario {
+        resolve(name).expect("a built-in scenario")
+    }
+
+    #[test]
+    fn a_reference_is_watched_as_the_scenario_watches() {
+        let (id, target) = (builtin("straight-id"), builtin("straight-perturbed"));
+        assert_eq!(watching(id.monitor()), "every agent within 60 m");
+        let watched = watched_as(&id, &target).expect("straight-id places agent 1");
+        assert_eq!(watched.monitor(), &Monitor::Target { agent: 1 });
+        assert_eq!(watching(watched.monitor()), "agent 1");
+        // Everything else is the reference's.
+        let back = watched.clone().with_monitor(id.monitor().clone());
+        assert_eq!(format!("{back:?}"), format!("{id:?}"));
+        // A scenario watching a radius gives the reference its radius.
+        let radius = watched_as(&target, &id).expect("a radius needs no agent");
+        assert_eq!(radius.monitor(), id.monitor());
+    }
+
+    #[test]
+    fn a_target_the_reference_does_not_place_is_refused() {
+        let id = builtin("straight-id");
+        let target =
+            builtin("straight-perturbed").with_monitor(Monitor::Agents { agents: vec![1, 7] });
+        let err = watched_as(&id, &target).expect_err("straight-id places no agent 7");
+        let text = err.to_string();
+        assert!(text.contains("watches agent 7"), "{text}");
+        assert!(text.contains("--id-scenario"), "{text}");
+        assert_eq!(watching(target.monitor()), "agents 1, 7");
+    }
 }

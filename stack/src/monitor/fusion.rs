@@ -18,20 +18,23 @@ pub enum Fusion {
     /// crosses the threshold (which accounts for their number, calibrated at
     /// system level). A change on one agent counts in full, against a threshold
     /// raised for the number of agents.
-    #[default]
     Max,
     /// One detector per slot for the scene: on each frame a CUSUM adds the sum of
     /// the log-likelihood ratios of every agent scored on it (the likelihood
     /// ratio of the frame's errors taken as independent); Z-score and Chi-square,
     /// which have no likelihood ratio, take the frame's errors one after another
     /// into one stream. A change on many agents at once adds up; one on a single
-    /// agent is diluted by the others' in-distribution ratios.
+    /// agent is diluted by the others' in-distribution ratios. The default: at a
+    /// junction the predictor fails on several agents at once, and on the built-in
+    /// scenarios it detects more, and sooner, at the same false-alarm rate
+    /// (docs/concepts.md).
+    #[default]
     Sum,
 }
 
 impl Fusion {
     /// Both, the default first.
-    pub const ALL: [Self; 2] = [Self::Max, Self::Sum];
+    pub const ALL: [Self; 2] = [Self::Sum, Self::Max];
 
     /// The stable name: `max` or `sum`.
     pub fn name(self) -> &'static str {
@@ -74,7 +77,8 @@ mod tests {
             assert_eq!(f.name().parse::<Fusion>(), Ok(f));
             assert_eq!(serde_json::to_string(&f).unwrap(), format!("\"{f}\""));
         }
-        assert_eq!(Fusion::default(), Fusion::Max);
+        assert_eq!(Fusion::default(), Fusion::Sum);
+        assert_eq!(Fusion::ALL[0], Fusion::default());
         assert_eq!(
             "mean".parse::<Fusion>().unwrap_err().to_string(),
             "unknown fusion rule `mean` (expected max or sum)"
