@@ -157,7 +157,8 @@ pub fn references(
 /// radius), not as the reference itself would watch them.
 ///
 /// # Errors
-/// A scenario watching placed agents that a simulated reference does not place.
+/// A scenario watching named agents when the reference is a recording set (whose
+/// recordings share no ids), or agents that a simulated reference does not place.
 pub fn watched_as(reference: &Scenario, scenario: &Scenario) -> anyhow::Result<Scenario> {
     let monitor = scenario.monitor();
     let named: &[u32] = match monitor {
@@ -165,6 +166,17 @@ pub fn watched_as(reference: &Scenario, scenario: &Scenario) -> anyhow::Result<S
         Monitor::Agents { agents } => agents,
         Monitor::Neighbours { .. } | Monitor::All => &[],
     };
+    if reference.recording_set().is_some() && !named.is_empty() {
+        bail!(
+            "`{}` watches {}, but its in-distribution reference `{}` is a recording set, \
+             whose recordings share no ids: the handover is calibrated on the reference \
+             watched as the scenario watches, so watch a radius ([monitor] radius_m) or \
+             give one recording as --id-scenario",
+            scenario.name(),
+            watching(monitor),
+            reference.name()
+        );
+    }
     if let Some(simulated) = reference.simulated() {
         let placed = |id: &u32| simulated.agents.iter().any(|a| a.id == *id);
         if let Some(missing) = named.iter().find(|id| !placed(id)) {

@@ -676,6 +676,19 @@ fn a_recording_set_reads_each_files_span_and_longest_vehicle_and_replays_it() {
     // Without the reader, the scenarios crate alone refuses the set.
     let err = scenarios::resolve(toml.to_str().unwrap()).expect_err("no reader");
     assert!(err.to_string().contains("through oodwatch"), "{err}");
+    // As a reference it is watched as the scenario under test watches: a radius,
+    // never a vehicle named by an id its recordings do not share.
+    let target = stack::sources::resolve("straight-deceptive").unwrap();
+    let err = stack::sources::watched_as(&s, &target).expect_err("ids differ per file");
+    assert!(err.to_string().contains("recording set"), "{err}");
+    let radius = s
+        .clone()
+        .with_monitor(scenarios::Monitor::Neighbours { radius_m: 30.0 });
+    let watched = stack::sources::watched_as(&s, &radius).unwrap();
+    assert_eq!(
+        watched.monitor(),
+        &scenarios::Monitor::Neighbours { radius_m: 30.0 }
+    );
 }
 
 #[test]
