@@ -1,8 +1,10 @@
 //! Cost of one monitor frame with 100 monitored agents: constant-velocity
 //! predictions, the three error metrics, and the six detectors (one per metric
 //! slot, two slots per metric), with exact perception and through the tracker of
-//! the built-in `straight-id`; then the same with a ridge model, natively and
-//! exported to ONNX (all agents of a frame in one batch through tract).
+//! the built-in `straight-id`, each agent with its own detectors (`Fusion::Max`);
+//! through the tracker with the default `Fusion::Sum` too (one detector of the
+//! scene per slot); then the same with a ridge model, natively and exported to
+//! ONNX (all agents of a frame in one batch through tract).
 //!
 //! `cargo bench -p stack --bench monitor`
 
@@ -17,7 +19,7 @@ use predict::{
     export_onnx,
 };
 use sim::{AgentState, Frame, LaneId};
-use stack::monitor::{DetectorSlot, Monitor, MonitorConfig, Watch};
+use stack::monitor::{DetectorSlot, Fusion, Monitor, MonitorConfig, Watch};
 
 fn frames(agents: u32, count: u64) -> Vec<Frame> {
     (0..count)
@@ -54,8 +56,9 @@ fn frames(agents: u32, count: u64) -> Vec<Frame> {
         .collect()
 }
 
-/// Every agent watched, `slots` on its errors, the first slot handing over.
-fn config(slots: Vec<DetectorSlot>) -> MonitorConfig {
+/// Every agent watched, `slots` on its errors, the first slot handing over,
+/// the agents' statistics fused by `fusion`.
+fn config(slots: Vec<DetectorSlot>, fusion: Fusion) -> MonitorConfig {
     MonitorConfig {
         watch: Watch::Neighbours { radius_m: 1e9 },
         predict_radius_m: 0.0,
@@ -65,7 +68,7 @@ fn config(slots: Vec<DetectorSlot>) -> MonitorConfig {
         perturbations: Vec::new(),
         settle_s: 0.0,
         score_frames: None,
-        fusion: stack::monitor::Fusion::Max,
+        fusion,
     }
 }
 
@@ -110,19 +113,28 @@ fn monitor_frame(c: &mut Criterion) {
         })
         .collect();
     let cv = ConstantVelocity::new(6, 6).unwrap();
-    let config = config(slots);
     let stream = frames(100, 400);
     let tracked = scenarios::builtin("straight-id")
         .and_then(|b| b.load())
         .expect("built-in");
-    for (name, perceiving) in [
-        ("monitor_frame_100_agents_cv_3_metrics_6_detectors", None),
+    for (name, perceiving, fusion) in [
+        (
+            "monitor_frame_100_agents_cv_3_metrics_6_detectors",
+            None,
+            Fusion::Max,
+        ),
         (
             "monitor_frame_100_agents_cv_3_metrics_6_detectors_with_tracker",
             Some(&tracked),
+            Fusion::Max,
+        ),
+        (
+            "monitor_frame_100_agents_cv_3_metrics_6_detectors_with_tracker_sum",
+            Some(&tracked),
+            Fusion::Sum,
         ),
     ] {
-        let mut monitor = Monitor::new(&cv, config.clone());
+        let mut monitor = Monitor::new(&cv, config(slots.clone(), fusion));
         if let Some(s) = perceiving {
             monitor = monitor.perceiving(s);
         }
@@ -156,7 +168,7 @@ fn monitor_frame_learned(c: &mut Criterion) {
         detector: AnyDetector::build(DetectorKind::Mix, &f, &g, &DetectorOptions::default(), 1e9)
             .unwrap(),
     }];
-    let config = config(slots);
+    let config = config(slots, Fusion::Max);
     let stream = frames(100, 400);
     let ridge = ridge_of(&stream);
     let path = std::env::temp_dir().join(format!("oodwatch-bench-{}.onnx", std::process::id()));
