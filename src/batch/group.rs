@@ -3,7 +3,7 @@
 //! per group, the cells of rates and paired comparisons, and the seed of its
 //! bootstrap intervals.
 
-use stack::paired::PairedDifference;
+use stack::paired::{PairedDifference, PairedOutcomes};
 use stack::system_calibration::MeasuredRate;
 
 /// Seed of the bootstrap intervals of the paired outcomes.
@@ -82,9 +82,21 @@ pub(super) fn difference_cell(d: &PairedDifference) -> String {
     )
 }
 
-/// A share of the oracle's benefit as a cell (– when the oracle has none).
-pub(super) fn share_cell(share: Option<f64>) -> String {
-    share.map_or_else(|| "–".to_owned(), |s| format!("{:.0} %", 100.0 * s))
+/// The share of the oracle's benefit the monitor recovers as a cell, with its
+/// bootstrap 95 % interval when it has one (– when the oracle has no benefit).
+pub(super) fn share_cell(p: &PairedOutcomes) -> String {
+    match (p.share_of_oracle_benefit, p.share_ci95) {
+        (None, _) => "–".to_owned(),
+        (Some(s), None) => format!("{:.0} %", 100.0 * s),
+        (Some(s), Some((lo, hi))) => {
+            format!(
+                "{:.0} % ({:.0} to {:.0} %)",
+                100.0 * s,
+                100.0 * lo,
+                100.0 * hi
+            )
+        }
+    }
 }
 
 #[cfg(test)]

@@ -43,7 +43,9 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
         "\nPaired outcomes (the same seeds under each policy): runs with a collision, and each \
          handover against none — the change in the share of runs with a collision, its \
          bootstrap 95 % interval, the exact McNemar p-value and the discordant runs (only \
-         this policy / only none); a difference resting on no discordant run tests nothing.\n\n\
+         this policy / only none); a difference resting on no discordant run tests nothing. \
+         The share of the oracle's benefit the monitor recovers has its bootstrap 95 % \
+         interval when the oracle's benefit holds in 95 % of the resamples.\n\n\
 ",
     );
     md.push_str(&table_head(
@@ -73,7 +75,7 @@ fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -
             p.runs,
             difference_cell(&p.monitor_vs_none),
             difference_cell(&p.oracle_vs_none),
-            share_cell(p.share_of_oracle_benefit),
+            share_cell(&p),
         ));
     }
     md

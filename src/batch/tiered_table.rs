@@ -31,7 +31,8 @@ pub(super) fn tiered_table(
          against the plain run's, runs with a collision under each and the tiered policy \
          against the plain one (the change in the share of runs with a collision, its \
          bootstrap 95 % interval, the exact McNemar p-value, and the discordant runs only \
-         tiered / only plain), and the share of the oracle's benefit each recovers.\n\n",
+         tiered / only plain), and the share of the oracle's benefit each recovers (with its \
+         bootstrap 95 % interval when the oracle's benefit holds in 95 % of the resamples).\n\n",
     );
     md.push_str(&table_head(
         parameters,
@@ -104,8 +105,8 @@ pub(super) fn tiered_table(
             plain.with_collision[0],
             tiered.with_collision[0],
             difference_cell(&d),
-            share_cell(plain.share_of_oracle_benefit),
-            share_cell(tiered.share_of_oracle_benefit),
+            share_cell(&plain),
+            share_cell(&tiered),
         ));
     }
     md
@@ -171,8 +172,12 @@ mod tests {
         // Tiered against plain: −2 of 4 runs, discordant 0 / 2 (p = 0.5).
         assert!(line.contains("-0.500 ("), "{line}");
         assert!(line.contains("p = 0.500 (0 / 2)"), "{line}");
-        // None collides in 4, the oracle in 0: plain recovers 25 %, tiered 75 %.
-        assert!(line.ends_with("| 25 % / 75 % |"), "{line}");
+        // None collides in 4, the oracle in 0: plain recovers 25 %, tiered 75 %;
+        // every resample keeps the oracle's benefit, so both have an interval.
+        assert!(
+            line.ends_with("| 25 % (0 to 75 %) / 75 % (25 to 100 %) |"),
+            "{line}"
+        );
         // Without a tiered run there is no table.
         let plain = test_row("junction", "cv", Some([(0, 0); 3]));
         let mut without: BTreeMap<GroupKey, Vec<&Row>> = BTreeMap::new();

@@ -45,6 +45,11 @@ pub struct PairedOutcomes {
     /// Share of the oracle's reduction of runs with a collision that the monitor
     /// recovers, when the oracle reduces them.
     pub share_of_oracle_benefit: Option<f64>,
+    /// Bootstrap 95 % interval of that share (percentile, over resamples of the
+    /// runs), when the oracle still reduces the runs with a collision in at
+    /// least 95 % of the resamples; otherwise the share rests on a benefit too
+    /// uncertain to bound it, and there is none.
+    pub share_ci95: Option<(f64, f64)>,
 }
 
 /// Exact two-sided McNemar p-value for `b` and `c` discordant pairs:
@@ -78,15 +83,68 @@ pub fn paired_outcomes(runs: &[Paired], seed: u64) -> PairedOutcomes {
     let mut rng = Pcg64::seed_from_u64(seed);
     let monitor_vs_none = difference(runs, 0, 1, &mut rng);
     let oracle_vs_none = difference(runs, 2, 1, &mut rng);
-    let benefit = with_collision[1] as f64 - with_collision[2] as f64;
+    let share_of_oracle_benefit = recovered_share(with_collision);
     PairedOutcomes {
         runs: runs.len() as u64,
         with_collision,
         monitor_vs_none,
         oracle_vs_none,
-        share_of_oracle_benefit: (benefit > 0.0)
-            .then(|| (with_collision[1] as f64 - with_collision[0] as f64) / benefit),
+        share_of_oracle_benefit,
+        share_ci95: share_of_oracle_benefit.and_then(|_| share_interval(runs, &mut rng)),
     }
+}
+
+/// The share of the oracle's benefit the monitor recovers, for the runs with a
+/// collision under the monitor, none and the oracle.
+fn recovered_share([monitor, none, oracle]: [u64; 3]) -> Option<f64> {
+    let benefit = none as f64 - oracle as f64;
+    (benefit > 0.0).then(|| (none as f64 - monitor as f64) / benefit)
+}
+
+/// The bootstrap 95 % interval of [`recovered_share`] over resamples of `runs`,
+/// if at least 95 % of them keep a benefit of the oracle.
+fn share_interval(runs: &[Paired], rng: &mut Pcg64) -> Option<(f64, f64)> {
+    // A resample counts the runs of each of the eight outcomes multinomially:
+    // drawn as a binomial per outcome, in time independent of the runs.
+    let mut counts = [0_u64; 8];
+    for r in runs {
+        counts[usize::from(r[0]) | usize::from(r[1]) << 1 | usize::from(r[2]) << 2] += 1;
+    }
+    let n = runs.len() as u64;
+    let mut shares = Vec::with_capacity(BOOTSTRAP_RESAMPLES);
+    for _ in 0..BOOTSTRAP_RESAMPLES {
+        let (mut left, mut left_runs) = (n, n);
+        let mut with_collision = [0_u64; 3];
+        for (outcome, &c) in counts.iter().enumerate() {
+            let k = if left_runs == c {
+                left
+            } else {
+                draw(rng, left, c as f64 / left_runs as f64)
+            };
+            (left, left_runs) = (left - k, left_runs - c);
+            for (policy, total) in with_collision.iter_mut().enumerate() {
+                if outcome >> policy & 1 == 1 {
+                    *total += k;
+                }
+            }
+        }
+        shares.extend(recovered_share(with_collision));
+    }
+    if (shares.len() as f64) < 0.95 * BOOTSTRAP_RESAMPLES as f64 {
+        return None;
+    }
+    shares.sort_by(f64::total_cmp);
+    Some((percentile(&shares, 0.025), percentile(&shares, 0.975)))
+}
+
+/// A draw of Binomial(`trials`, `p`) (0 for a `p` it cannot take).
+fn draw(rng: &mut Pcg64, trials: u64, p: f64) -> u64 {
+    BinomialDraw::new(trials, p.clamp(0.0, 1.0)).map_or(0, |d| rng.sample(d))
+}
+
+/// The `q`-quantile of the sorted, non-empty `xs` (the nearest rank).
+fn percentile(xs: &[f64], q: f64) -> f64 {
+    xs[(q * (xs.len() - 1) as f64).round() as usize]
 }
 
 /// Policy `0` against policy `1` of `runs` (whether each had a collision, run by
@@ -118,9 +176,6 @@ fn difference<const N: usize>(
         } else {
             0.0
         };
-        let draw = |rng: &mut Pcg64, trials: u64, p: f64| {
-            BinomialDraw::new(trials, p).map_or(0, |d| rng.sample(d))
-        };
         let mut draws: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
             .map(|_| {
                 let k_a = draw(rng, n, p_a);
@@ -129,8 +184,7 @@ fn difference<const N: usize>(
             })
             .collect();
         draws.sort_by(f64::total_cmp);
-        let at = |q: f64| draws[((q * (draws.len() - 1) as f64).round()) as usize];
-        (at(0.025), at(0.975))
+        (percentile(&draws, 0.025), percentile(&draws, 0.975))
     };
     PairedDifference {
         only_a,
@@ -175,6 +229,41 @@ mod tests {
         let none = paired_outcomes(&[[false; 3]; 5], 1);
         assert_eq!(none.monitor_vs_none.p_value, 1.0);
         assert_eq!(none.share_of_oracle_benefit, None);
+    }
+
+    #[test]
+    fn the_recovered_share_has_an_interval_only_on_a_benefit_resamples_keep() {
+        // 1,000 runs: none collides in 36, the oracle in 2 of them, the monitor
+        // in 16 of them; the share (36 − 16) / (36 − 2) = 0.588.
+        let mut runs = vec![[false; 3]; 1000];
+        for (i, r) in runs.iter_mut().enumerate().take(36) {
+            *r = [i < 16, true, i < 2];
+        }
+        let p = paired_outcomes(&runs, 3);
+        let share = p.share_of_oracle_benefit.unwrap();
+        assert!((share - 20.0 / 34.0).abs() < 1e-12);
+        let (lo, hi) = p.share_ci95.unwrap();
+        // The monitor's misses are binomial in the 34 runs of the benefit:
+        // sd sqrt(0.588 · 0.412 / 34) = 0.084, so about 0.59 ± 0.17.
+        assert!(lo < share && share < hi, "{lo} {hi}");
+        assert!(
+            (lo - 0.42).abs() < 0.06 && (hi - 0.76).abs() < 0.06,
+            "{lo} {hi}"
+        );
+        // The oracle spares one run of 200: a third of the resamples lose it.
+        let mut few = vec![[false; 3]; 200];
+        few[0] = [false, true, false];
+        let p = paired_outcomes(&few, 3);
+        assert_eq!(p.share_of_oracle_benefit, Some(1.0));
+        assert_eq!(p.share_ci95, None);
+        // The monitor recovers every one of ten runs: no spread.
+        let mut all = vec![[false; 3]; 200];
+        for r in all.iter_mut().take(10) {
+            *r = [false, true, false];
+        }
+        assert_eq!(paired_outcomes(&all, 3).share_ci95, Some((1.0, 1.0)));
+        // No benefit, no share and no interval.
+        assert_eq!(paired_outcomes(&[[true; 3]; 9], 3).share_ci95, None);
     }
 
     #[test]
