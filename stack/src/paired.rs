@@ -2,7 +2,7 @@
 //! monitor's handover, with none and with the oracle's, so policies are compared
 //! run by run. Exact McNemar tests on the discordant runs, bootstrap intervals of
 //! the difference in the share of runs with a collision, and the share of the
-//! oracle's benefit the monitor recovers.
+//! oracle's benefit the monitor recovers, with its own bootstrap interval.
 
 use rand::{Rng, SeedableRng};
 use rand_distr::Binomial as BinomialDraw;
