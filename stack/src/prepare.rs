@@ -364,7 +364,8 @@ pub struct Plan {
     predictor: Box<dyn Predictor>,
     refs: References,
     /// The in-distribution reference watched as the scenario watches: the runs of
-    /// the system-level calibration.
+    /// the pre-change pool and of the system-level calibration, so that the
+    /// pre-change mixture describes the errors of the agents the run watches.
     watched: Scenario,
 }
 
@@ -444,14 +445,22 @@ impl Plan {
             format!("collecting the error pools on {} ({runs})", refs.id.name())
         } else {
             format!(
-                "collecting the error pools on {} and {} ({runs} each)",
+                "collecting the error pools on {} watching {} and on {} ({runs} each)",
                 refs.id.name(),
+                watching(watched.monitor()),
                 refs.ood.name()
             )
         });
+        // The pre-change pool comes from the reference watched as the scenario
+        // watches: a scenario watching one target must not have its pre-change
+        // mixture fitted to the errors of every neighbour of the reference.
+        let pool_refs = References {
+            id: watched.clone(),
+            ..refs.clone()
+        };
         let pools = collect_from(
             backends,
-            &refs,
+            &pool_refs,
             scenario,
             requested,
             predictor.as_ref(),
