@@ -11,6 +11,11 @@ const LANE_WIDTH_M: f64 = 3.5;
 /// A free three-lane road with the ego and agent 1 cruising at their desired speed,
 /// and one deviation of agent 1 at 10 s.
 fn with_deviation(deviation: &str) -> Scenario {
+    with_traffic(deviation, "")
+}
+
+/// [`with_deviation`] with `traffic` (TOML tables) before the ego's table.
+fn with_traffic(deviation: &str, traffic: &str) -> Scenario {
     scenario(&format!(
         r#"
 [scenario]
@@ -24,6 +29,7 @@ preset = "ngsim"
 layout = "straight"
 lanes = 3
 length_m = 2000.0
+{traffic}
 [ego]
 lane = 0
 position_m = 50.0
@@ -104,6 +110,33 @@ fn lateral_drift_starts_on_time_and_reaches_its_offset() {
         assert!((e.3 + 0.7).abs() < 1e-9, "the offset is held (t = {})", e.0);
         assert_eq!(e.2, "road:1", "still in its lane");
     }
+}
+
+#[test]
+fn a_drifted_driver_keeps_its_own_variability() {
+    // With a random acceleration, agent 1 varies its speed before and after its
+    // drift alike: a deviation must not leave driving that is easier to predict.
+    let s = with_traffic(
+        "kind = \"lateral-drift\"\nduration_s = 4.0\noffset_m = -0.7",
+        "[traffic]\nvehicles = 0\n[traffic.driver]\naccel_noise_mps2 = 1.2\naccel_noise_s = 6.0",
+    );
+    let tr = trace(&s);
+    // Without a random acceleration the free-road IDM relaxes monotonically
+    // towards the desired speed; with one, the speed turns up and down.
+    let turns = |from: f64, to: f64| {
+        let dv: Vec<f64> = tr
+            .windows(2)
+            .filter(|w| w[0].0 >= from && w[1].0 < to)
+            .map(|w| w[1].1.speed_mps - w[0].1.speed_mps)
+            .filter(|d| d.abs() > 1e-9)
+            .collect();
+        dv.windows(2)
+            .filter(|p| p[0].signum() != p[1].signum())
+            .count()
+    };
+    let (before, after) = (turns(0.0, 10.0), turns(14.0, 30.0));
+    assert!(before > 0, "the speed turns before the drift");
+    assert!(after > 0, "and after it: {after} turns");
 }
 
 #[test]

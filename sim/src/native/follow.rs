@@ -246,12 +246,14 @@ impl World {
                     leader = Some(o);
                 }
                 let mut a = self.acceleration(i, leader);
-                if let Some((until_s, decel)) = self.vehicles[i].braking
-                    && t < until_s
-                {
+                let braking = self.vehicles[i].braking.filter(|&(until_s, _)| t < until_s);
+                if let Some((_, decel)) = braking {
                     a = a.min(-decel);
                 }
-                if noise > 0.0 {
+                // A braking deviation brakes as scripted; any other deviation leaves
+                // the driver's own variability in place, so that what follows it is
+                // not driving that is easier to predict than before.
+                if noise > 0.0 && braking.is_none() {
                     a = self.add_noise(i, a, rho, innovation);
                 }
                 self.vehicles[i].accel_mps2 = a;
@@ -260,12 +262,12 @@ impl World {
     }
 
     /// Advances the random acceleration of vehicle `i` and adds it to `a`. The
-    /// ego and scripted vehicles drive without it; a driver braking harder than
+    /// ego drives without it; a driver braking harder than
     /// comfortably, or crawling, ignores it, so that it does not push a vehicle
     /// that is stopping or queuing on towards a stop line or its leader.
     fn add_noise(&mut self, i: usize, a: f64, rho: f64, innovation: f64) -> f64 {
         let v = &self.vehicles[i];
-        if v.id == EGO_ID || v.scripted {
+        if v.id == EGO_ID {
             return a;
         }
         let z: f64 = self.rng.sample(StandardNormal);
