@@ -11,7 +11,8 @@
 #   - monitor frames per second of the closed loops of `oodwatch run` per backend.
 # See docs/comparison.md ("Compared with other tools"). Run by hand, not in CI: it
 # installs python/bench-requirements.txt (River, pinned) into the .venv of
-# scripts/setup-python.sh, and takes a few minutes.
+# scripts/setup-python.sh, and takes about half an hour (most of it the highway-env
+# run's calibration).
 #
 # Usage: scripts/bench-compare.sh [OUT_DIR]   (default out/bench-compare)
 set -euo pipefail
@@ -36,8 +37,10 @@ target/release/examples/backend_speed 60 straight-id intersection-ood >"$out/bac
 
 for backend in native sumo highway-env; do
     step "oodwatch run $scenario --backend $backend"
+    # A short system-level calibration: the row is the closed loops' speed, and 100 h
+    # of SUMO or highway-env driving would take far longer than the rest together.
     if ! target/release/oodwatch run "$scenario" --backend "$backend" --calibration-runs 1 \
-        --no-plots --timings \
+        --calibration-hours 1 --validation-hours 0.25 --no-plots --timings \
         --out "$out/run-$backend" >"$out/run-$backend.stdout" 2>"$out/run-$backend.txt"; then
         step "run on $backend failed (see $out/run-$backend.txt); its rows are left out"
     fi
