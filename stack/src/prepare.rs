@@ -362,11 +362,10 @@ pub struct Plan {
     /// The backend that runs the scenario.
     pub backend: BackendKind,
     predictor: Box<dyn Predictor>,
+    /// The references, the in-distribution one watched as the scenario watches
+    /// (its pre-change pool and the runs of the system-level calibration then
+    /// describe the errors of the agents the run watches).
     refs: References,
-    /// The in-distribution reference watched as the scenario watches: the runs of
-    /// the pre-change pool and of the system-level calibration, so that the
-    /// pre-change mixture describes the errors of the agents the run watches.
-    watched: Scenario,
 }
 
 impl Plan {
@@ -390,18 +389,17 @@ impl Plan {
                 .map(|n| crate::sources::resolve(n).with_context(|| format!("{flag} `{n}`")))
                 .transpose()
         };
-        let refs = references(
+        let mut refs = references(
             scenario,
             given(&o.id_scenario, "--id-scenario")?,
             given(&o.ood_scenario, "--ood-scenario")?,
         )?;
-        let watched = watched_as(&refs.id, scenario)?;
+        refs.id = watched_as(&refs.id, scenario)?;
         Ok(Self {
             spec,
             backend,
             predictor,
             refs,
-            watched,
         })
     }
 
@@ -423,7 +421,6 @@ impl Plan {
             backend,
             predictor,
             refs,
-            watched,
         } = self;
         let o = config.options();
         let requested = o.backend;
@@ -447,20 +444,13 @@ impl Plan {
             format!(
                 "collecting the error pools on {} watching {} and on {} ({runs} each)",
                 refs.id.name(),
-                watching(watched.monitor()),
+                watching(refs.id.monitor()),
                 refs.ood.name()
             )
         });
-        // The pre-change pool comes from the reference watched as the scenario
-        // watches: a scenario watching one target must not have its pre-change
-        // mixture fitted to the errors of every neighbour of the reference.
-        let pool_refs = References {
-            id: watched.clone(),
-            ..refs.clone()
-        };
         let pools = collect_from(
             backends,
-            &pool_refs,
+            &refs,
             scenario,
             requested,
             predictor.as_ref(),
@@ -483,7 +473,7 @@ impl Plan {
             ),
             None => format!("{hours} h of {} driving", refs.id.name()),
         };
-        let basis = format!("{basis}, watching {}", watching(watched.monitor()));
+        let basis = format!("{basis}, watching {}", watching(refs.id.monitor()));
         stage(format!(
             "calibrating the {} at system level on {basis}",
             if o.warning_mtfa_hours.is_some() {
@@ -501,8 +491,8 @@ impl Plan {
         };
         let runs = ReferenceRuns {
             backends,
-            reference: &watched,
-            backend: reference_backend(&watched, requested),
+            reference: &refs.id,
+            backend: reference_backend(&refs.id, requested),
             predictor: predictor.as_ref(),
             experiment: &experiment,
         };
