@@ -196,3 +196,65 @@ fn the_ego_knows_its_stop_line_and_path_until_it_has_crossed() {
     }
     assert!(inside && left, "the ego crosses the junction and leaves it");
 }
+
+/// The seeds (of `seeds`) in which the ego of a busy intersection (its traffic all
+/// arriving, none ahead of the ego), driven straight through at a constant 8 m/s
+/// without ever asking for the right of way, is hit by
+/// a car that was still on its approach when the ego entered the box (a car
+/// already in the box when the ego drives in can only go on).
+fn runs_where_a_barging_ego_is_hit(seeds: std::ops::Range<u64>) -> Vec<u64> {
+    seeds
+        .filter(|&seed| {
+            let text = busy_intersection(1, 400.0, seed)
+                .replace("turn = \"left\"", "turn = \"straight\"")
+                .replace("vehicles = 16", "vehicles = 0");
+            let mut world = NativeBackend::from_scenario(&scenario(&text)).unwrap();
+            world
+                .command_ego(sim::backend::EgoCommand::Speed { speed_mps: 8.0 })
+                .unwrap();
+            let lane_of = |w: &NativeBackend, id| {
+                let lane = w.frame().agent(id).expect("agent").lane;
+                w.lane_name(lane).expect("lane").to_owned()
+            };
+            let mut approaching: Option<Vec<sim::AgentId>> = None;
+            let mut hit = false;
+            drive(&mut world, 400, |w| {
+                let f = w.frame();
+                let ego_lane = lane_of(w, scenarios::EGO_ID);
+                let in_box = !ego_lane.starts_with("in:") && !ego_lane.starts_with("out:");
+                if in_box && approaching.is_none() {
+                    let on_approach = f
+                        .agents
+                        .iter()
+                        .filter(|a| lane_of(w, a.id).starts_with("in:"));
+                    approaching = Some(on_approach.map(|a| a.id).collect());
+                }
+                let Some(approaching) = &approaching else {
+                    return;
+                };
+                hit |= support::overlaps(f, |id| w.agent_size(id).expect("size"))
+                    .into_iter()
+                    .filter_map(|(a, b)| match (a, b) {
+                        (scenarios::EGO_ID, o) | (o, scenarios::EGO_ID) => Some(o),
+                        _ => None,
+                    })
+                    .any(|o| approaching.contains(&o) && lane_of(w, o) != ego_lane);
+            });
+            hit
+        })
+        .collect()
+}
+
+#[test]
+fn crossing_drivers_see_an_ego_that_enters_without_the_right_of_way() {
+    // Drivers blind to it (before they yielded to a car entering unbidden) hit such
+    // an ego in 11 of these 120 runs. Seeing it, one reaction time late, they stop
+    // before their zone, unless they are too close to stop at full braking: in
+    // seed 4 a car 6 m before its line at 10.7 m/s (6.4 m of braking at 9 m/s²).
+    let hit = runs_where_a_barging_ego_is_hit(0..120);
+    assert!(
+        hit.len() <= 2,
+        "hit in {} of 120 runs: seeds {hit:?}",
+        hit.len()
+    );
+}

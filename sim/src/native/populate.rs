@@ -142,6 +142,7 @@ impl World {
             calm_until_s: 0.0,
             grant: None,
             yield_to: Vec::new(),
+            entered_unbidden: false,
             request_s: None,
             gone: false,
         }

@@ -12,6 +12,11 @@
 //!   desired speed), and the holder can still stop comfortably before it. The
 //!   holder then *yields*: it stops before the zone until the requester is through.
 //!
+//! A vehicle that enters the box without the right of way (an ego not driven by
+//! this logic) is seen: it takes a grant on entering, and every holder that has
+//! not reached a zone shared with it yields to it, one reaction time late, until
+//! it has cleared the zone, waits short of it, or has waited in it for 5 s.
+//!
 //! A yield always points from an earlier grant to a later one, so yields never form
 //! a cycle, and a vehicle only enters a zone after every conflicting vehicle ahead
 //! of it in that zone has left it.
@@ -26,6 +31,16 @@ use crate::network::{LaneIndex, LaneKind};
 
 /// Spacing of the points of the ego's path through an intersection.
 const PATH_SPACING_M: f64 = 1.0;
+
+/// Speed below which a car that entered the box unbidden counts as waiting (it
+/// stands or creeps).
+const WAITING_MPS: f64 = 1.0;
+
+/// How long a driver yields to a car that entered the box unbidden and waits in
+/// the shared zone: then it goes (waiting longer could wait for ever, if the car
+/// waits for the one that yields). One waiting short of the zone is driven past
+/// at once.
+const PATIENCE_S: f64 = 5.0;
 
 /// Extra time the requester must have cleared a zone before a holder could reach it.
 const GAP_MARGIN_S: f64 = 1.5;
@@ -115,14 +130,25 @@ impl World {
             let keep: Vec<Yield> = self.vehicles[k]
                 .yield_to
                 .iter()
-                .copied()
-                .filter(|y| {
-                    self.index_of(y.other)
-                        .is_some_and(|o| !self.has_cleared(o, y.other_connector, mine))
+                .filter_map(|&y| {
+                    let o = self.index_of(y.other)?;
+                    if self.has_cleared(o, y.other_connector, mine) {
+                        return None;
+                    }
+                    if !y.unbidden {
+                        return Some(y);
+                    }
+                    let waiting_since = (self.vehicles[o].speed_mps < WAITING_MPS)
+                        .then(|| y.waiting_since.unwrap_or(t));
+                    let out_of_the_way =
+                        waiting_since.is_some() && self.short_of(o, y.other_connector, mine);
+                    let patient = waiting_since.is_none_or(|w| t - w < PATIENCE_S);
+                    (patient && !out_of_the_way).then_some(Yield { waiting_since, ..y })
                 })
                 .collect();
             self.vehicles[k].yield_to = keep;
         }
+        self.yield_to_unbidden();
         // Requests: the front-most vehicle without a grant on each approach (or on
         // the lane feeding it), within its decision distance.
         let mut requests: Vec<(f64, u32, usize, LaneIndex)> = Vec::new();
@@ -194,10 +220,62 @@ impl World {
                     other: id,
                     other_connector: c,
                     enter_m,
+                    from_s: t,
+                    unbidden: false,
+                    waiting_since: None,
                 });
             }
             self.vehicles[i].grant = Some(c);
             holders.push((i, c));
+        }
+    }
+
+    /// Whether the front of vehicle `o` on connector `co` is short of its zone with
+    /// `c`.
+    fn short_of(&self, o: usize, co: LaneIndex, c: LaneIndex) -> bool {
+        self.zone(co, c).is_some_and(|(enter_m, _)| {
+            self.position_on(o, co) + self.vehicles[o].length_m / 2.0 < enter_m
+        })
+    }
+
+    /// Drivers see a car that has entered the box without the right of way: every
+    /// holder of a conflicting connector whose front has not reached the shared
+    /// zone yields to it, one reaction time late, as it would to a later grant (so
+    /// yields still point from earlier grants to later ones). One already in the
+    /// zone can only go on.
+    fn yield_to_unbidden(&mut self) {
+        let t = self.time_s();
+        for k in 0..self.vehicles.len() {
+            if !self.vehicles[k].entered_unbidden {
+                continue;
+            }
+            self.vehicles[k].entered_unbidden = false;
+            let (id, Some(c)) = (self.vehicles[k].id, self.vehicles[k].grant) else {
+                continue;
+            };
+            for j in 0..self.vehicles.len() {
+                let Some(cj) = self.vehicles[j].grant else {
+                    continue;
+                };
+                if j == k || self.has_cleared(j, cj, c) {
+                    continue;
+                }
+                let Some((enter_m, _)) = self.zone(cj, c) else {
+                    continue;
+                };
+                let front_j = self.position_on(j, cj) + self.vehicles[j].length_m / 2.0;
+                if front_j < enter_m {
+                    let from_s = t + self.vehicles[j].reaction_s(self.ego_command);
+                    self.vehicles[j].yield_to.push(Yield {
+                        other: id,
+                        other_connector: c,
+                        enter_m,
+                        from_s,
+                        unbidden: true,
+                        waiting_since: None,
+                    });
+                }
+            }
         }
     }
 
@@ -247,8 +325,10 @@ impl World {
         let v = &self.vehicles[i];
         let mine = v.grant?;
         let front = self.position_on(i, mine) + v.length_m / 2.0;
+        let t = self.time_s();
         v.yield_to
             .iter()
+            .filter(|y| y.from_s <= t)
             .map(|y| y.enter_m - front)
             .min_by(f64::total_cmp)
     }

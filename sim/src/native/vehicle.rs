@@ -42,6 +42,14 @@ pub(crate) struct Yield {
     pub other_connector: LaneIndex,
     /// Where the zone starts on this vehicle's connector.
     pub enter_m: f64,
+    /// From when this vehicle's driver acts on it: at once for a yield the right
+    /// of way assigns, one reaction time late for a car seen entering the box
+    /// without it.
+    pub from_s: f64,
+    /// Given to a car that entered the box without the right of way.
+    pub unbidden: bool,
+    /// Since when that car has stood or crept, if it does.
+    pub waiting_since: Option<f64>,
 }
 
 /// How many past speeds a vehicle keeps for followers that see it late.
@@ -134,6 +142,10 @@ pub(crate) struct Vehicle {
     pub yield_to: Vec<Yield>,
     /// When it first asked for the right of way at the coming intersection.
     pub request_s: Option<f64>,
+    /// It entered its connector without the right of way (only an ego driven by
+    /// something other than the simulator's driver logic can): the holders that
+    /// have not reached a zone shared with it are still to be told to yield.
+    pub entered_unbidden: bool,
 }
 
 impl Vehicle {

@@ -89,6 +89,7 @@ impl World {
                 };
                 v.s_m -= net.lanes[v.lane].length_m();
                 if let LaneKind::Connector { .. } = net.lanes[next].kind {
+                    v.entered_unbidden = v.grant.is_none();
                     v.grant.get_or_insert(next);
                     if v.id == EGO_ID && self.stats.ego_entered_intersection_s.is_none() {
                         self.stats.ego_entered_intersection_s = Some(t);
