@@ -248,9 +248,9 @@ fn runs_where_a_barging_ego_is_hit(seeds: std::ops::Range<u64>) -> Vec<u64> {
 #[test]
 fn crossing_drivers_see_an_ego_that_enters_without_the_right_of_way() {
     // Drivers blind to it (before they yielded to a car entering unbidden) hit such
-    // an ego in 11 of these 120 runs. Seeing it, one reaction time late, they stop
-    // before their zone, unless they are too close to stop at full braking: in
-    // seed 4 a car 6 m before its line at 10.7 m/s (6.4 m of braking at 9 m/s²).
+    // an ego in 11 of these 120 runs; seeing it, they stop before their zone in all
+    // of them. A car too close to its zone to stop at full braking could still hit
+    // it, hence the margin.
     let hit = runs_where_a_barging_ego_is_hit(0..120);
     assert!(
         hit.len() <= 2,
