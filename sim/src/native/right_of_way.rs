@@ -13,20 +13,24 @@
 //!   holder then *yields*: it stops before the zone until the requester is through.
 //!
 //! A vehicle that enters the box without the right of way (an ego not driven by
-//! this logic) is seen: it takes a grant on entering, and every holder that has
-//! not reached a zone shared with it yields to it, one reaction time late, until
-//! it has cleared the zone, waits short of it, or has waited in it for 5 s.
+//! this logic) is seen: it takes a grant on entering, and every holder that can
+//! still stop before a zone shared with it, braking hard one reaction time late,
+//! yields to it, until it has cleared the zone, waits short of it, or has waited
+//! in it for 5 s; it yields to the other holders (which matters once the
+//! simulator's logic drives it: a human who takes over in the box).
 //!
-//! A yield always points from an earlier grant to a later one, so yields never form
-//! a cycle, and a vehicle only enters a zone after every conflicting vehicle ahead
-//! of it in that zone has left it.
+//! A yield the right of way assigns always points from an earlier grant to a later
+//! one, so those never form a cycle, and a vehicle only enters a zone after every
+//! conflicting vehicle ahead of it in that zone has left it. The yields of a car
+//! that entered unbidden point the other way; a cycle they close is undone when
+//! that car, waiting, lets the yields to it lapse.
 
 use scenarios::EGO_ID;
 
 use super::vehicle::Yield;
 use super::world::World;
 use crate::backend::JunctionAhead;
-use crate::idm::earliest_time_s;
+use crate::idm::{MAX_BRAKING_MPS2, earliest_time_s};
 use crate::network::{LaneIndex, LaneKind};
 
 /// Spacing of the points of the ego's path through an intersection.
@@ -239,10 +243,10 @@ impl World {
     }
 
     /// Drivers see a car that has entered the box without the right of way: every
-    /// holder of a conflicting connector whose front has not reached the shared
-    /// zone yields to it, one reaction time late, as it would to a later grant (so
-    /// yields still point from earlier grants to later ones). One already in the
-    /// zone can only go on.
+    /// holder of a conflicting connector who can still stop before the shared
+    /// zone, braking hard after a reaction time, yields to it then, as it would to a
+    /// later grant (so yields still point from earlier grants to later ones). One
+    /// closer, or in the zone, goes on, and the car that entered yields to it.
     fn yield_to_unbidden(&mut self) {
         let t = self.time_s();
         for k in 0..self.vehicles.len() {
@@ -263,15 +267,32 @@ impl World {
                 let Some((enter_m, _)) = self.zone(cj, c) else {
                     continue;
                 };
-                let front_j = self.position_on(j, cj) + self.vehicles[j].length_m / 2.0;
-                if front_j < enter_m {
-                    let from_s = t + self.vehicles[j].reaction_s(self.ego_command);
+                let vj = &self.vehicles[j];
+                let front_j = self.position_on(j, cj) + vj.length_m / 2.0;
+                let reaction_s = vj.reaction_s(self.ego_command);
+                let stop_m = vj.speed_mps * reaction_s
+                    + vj.speed_mps * vj.speed_mps / (2.0 * MAX_BRAKING_MPS2);
+                if enter_m - front_j >= stop_m {
+                    let from_s = t + reaction_s;
                     self.vehicles[j].yield_to.push(Yield {
                         other: id,
                         other_connector: c,
                         enter_m,
                         from_s,
                         unbidden: true,
+                        waiting_since: None,
+                    });
+                } else if let Some((mine_m, _)) = self.zone(c, cj) {
+                    // In the zone or too close to stop for it, it goes on; the
+                    // newcomer waits for it (once driven by this logic: a
+                    // human who takes over).
+                    let other = self.vehicles[j].id;
+                    self.vehicles[k].yield_to.push(Yield {
+                        other,
+                        other_connector: cj,
+                        enter_m: mine_m,
+                        from_s: t,
+                        unbidden: false,
                         waiting_since: None,
                     });
                 }
