@@ -5,6 +5,7 @@ mod support;
 use std::collections::HashMap;
 
 use scenarios::builtin;
+use sim::backend::EgoCommand;
 use sim::geometry::wrap_angle;
 use sim::{NativeBackend, TrafficBackend};
 use support::{assert_continuous_motion, assert_no_collisions, drive, scenario};
@@ -198,11 +199,13 @@ fn the_ego_knows_its_stop_line_and_path_until_it_has_crossed() {
 }
 
 /// The seeds (of `seeds`) in which the ego of a busy intersection (its traffic all
-/// arriving, none ahead of the ego), driven straight through at a constant 8 m/s
-/// without ever asking for the right of way, is hit by
-/// a car that was still on its approach when the ego entered the box (a car
-/// already in the box when the ego drives in can only go on).
-fn runs_where_a_barging_ego_is_hit(seeds: std::ops::Range<u64>) -> Vec<u64> {
+/// arriving, none ahead of the ego), driven straight in at a constant 8 m/s without
+/// ever asking for the right of way, touches a car on another lane. `takeover`:
+/// the simulator's driver logic takes the ego over as it enters the box (a human
+/// taking over), and every such car counts; otherwise it drives on at 8 m/s, and
+/// only a car still on its approach when the ego entered counts (one already in
+/// the box can only go on).
+fn runs_where_an_unbidden_ego_is_hit(seeds: std::ops::Range<u64>, takeover: bool) -> Vec<u64> {
     seeds
         .filter(|&seed| {
             let text = busy_intersection(1, 400.0, seed)
@@ -210,7 +213,7 @@ fn runs_where_a_barging_ego_is_hit(seeds: std::ops::Range<u64>) -> Vec<u64> {
                 .replace("vehicles = 16", "vehicles = 0");
             let mut world = NativeBackend::from_scenario(&scenario(&text)).unwrap();
             world
-                .command_ego(sim::backend::EgoCommand::Speed { speed_mps: 8.0 })
+                .command_ego(EgoCommand::Speed { speed_mps: 8.0 })
                 .unwrap();
             let lane_of = |w: &NativeBackend, id| {
                 let lane = w.frame().agent(id).expect("agent").lane;
@@ -218,28 +221,35 @@ fn runs_where_a_barging_ego_is_hit(seeds: std::ops::Range<u64>) -> Vec<u64> {
             };
             let mut approaching: Option<Vec<sim::AgentId>> = None;
             let mut hit = false;
-            drive(&mut world, 400, |w| {
-                let f = w.frame();
-                let ego_lane = lane_of(w, scenarios::EGO_ID);
+            for _ in 0..400 {
+                world.step().unwrap();
+                let ego_lane = lane_of(&world, scenarios::EGO_ID);
                 let in_box = !ego_lane.starts_with("in:") && !ego_lane.starts_with("out:");
                 if in_box && approaching.is_none() {
+                    let f = world.frame();
                     let on_approach = f
                         .agents
                         .iter()
-                        .filter(|a| lane_of(w, a.id).starts_with("in:"));
+                        .filter(|a| lane_of(&world, a.id).starts_with("in:"));
                     approaching = Some(on_approach.map(|a| a.id).collect());
+                    if takeover {
+                        world
+                            .command_ego(EgoCommand::Driver { reaction_s: 0.0 })
+                            .unwrap();
+                    }
                 }
                 let Some(approaching) = &approaching else {
-                    return;
+                    continue;
                 };
-                hit |= support::overlaps(f, |id| w.agent_size(id).expect("size"))
+                let w = &world;
+                hit |= support::overlaps(w.frame(), |id| w.agent_size(id).expect("size"))
                     .into_iter()
                     .filter_map(|(a, b)| match (a, b) {
                         (scenarios::EGO_ID, o) | (o, scenarios::EGO_ID) => Some(o),
                         _ => None,
                     })
-                    .any(|o| approaching.contains(&o) && lane_of(w, o) != ego_lane);
-            });
+                    .any(|o| (takeover || approaching.contains(&o)) && lane_of(w, o) != ego_lane);
+            }
             hit
         })
         .collect()
@@ -251,10 +261,26 @@ fn crossing_drivers_see_an_ego_that_enters_without_the_right_of_way() {
     // an ego in 11 of these 120 runs; seeing it, they stop before their zone in all
     // of them. A car too close to its zone to stop at full braking could still hit
     // it, hence the margin.
-    let hit = runs_where_a_barging_ego_is_hit(0..120);
+    let hit = runs_where_an_unbidden_ego_is_hit(0..120, false);
     assert!(
         hit.len() <= 2,
         "hit in {} of 120 runs: seeds {hit:?}",
+        hit.len()
+    );
+}
+
+#[test]
+fn a_human_taking_over_in_the_box_waits_for_the_cars_that_could_not_stop() {
+    // Taking over as it enters, the simulator's driver yields to the cars too close
+    // to stop for it while it can still stop before their zone, and clears the
+    // zone when it cannot: touched in 4 of these 120 runs, 13 when it yielded to
+    // nobody and 5 when it also braked for zones it could no longer stop before.
+    // The 4 stop just short of the zone of a car turning left from the right, whose
+    // body sweeps past the zone's edge.
+    let hit = runs_where_an_unbidden_ego_is_hit(0..120, true);
+    assert!(
+        hit.len() <= 4,
+        "touched in {} of 120 runs: seeds {hit:?}",
         hit.len()
     );
 }

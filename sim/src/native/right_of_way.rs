@@ -16,8 +16,9 @@
 //! this logic) is seen: it takes a grant on entering, and every holder that can
 //! still stop before a zone shared with it, braking hard one reaction time late,
 //! yields to it, until it has cleared the zone, waits short of it, or has waited
-//! in it for 5 s; it yields to the other holders (which matters once the
-//! simulator's logic drives it: a human who takes over in the box).
+//! in it for 5 s; it yields to the other holders while it can still stop before
+//! their zone (which matters once the simulator's logic drives it: a human who
+//! takes over in the box; one who can no longer stop clears the zone instead).
 //!
 //! A yield the right of way assigns always points from an earlier grant to a later
 //! one, so those never form a cycle, and a vehicle only enters a zone after every
@@ -27,7 +28,7 @@
 
 use scenarios::EGO_ID;
 
-use super::vehicle::Yield;
+use super::vehicle::{Yield, YieldKind};
 use super::world::World;
 use crate::backend::JunctionAhead;
 use crate::idm::{MAX_BRAKING_MPS2, earliest_time_s};
@@ -139,7 +140,7 @@ impl World {
                     if self.has_cleared(o, y.other_connector, mine) {
                         return None;
                     }
-                    if !y.unbidden {
+                    if y.kind != YieldKind::ToUnbidden {
                         return Some(y);
                     }
                     let waiting_since = (self.vehicles[o].speed_mps < WAITING_MPS)
@@ -225,7 +226,7 @@ impl World {
                     other_connector: c,
                     enter_m,
                     from_s: t,
-                    unbidden: false,
+                    kind: YieldKind::Assigned,
                     waiting_since: None,
                 });
             }
@@ -279,7 +280,7 @@ impl World {
                         other_connector: c,
                         enter_m,
                         from_s,
-                        unbidden: true,
+                        kind: YieldKind::ToUnbidden,
                         waiting_since: None,
                     });
                 } else if let Some((mine_m, _)) = self.zone(c, cj) {
@@ -292,7 +293,7 @@ impl World {
                         other_connector: cj,
                         enter_m: mine_m,
                         from_s: t,
-                        unbidden: false,
+                        kind: YieldKind::OfUnbidden,
                         waiting_since: None,
                     });
                 }
@@ -347,10 +348,13 @@ impl World {
         let mine = v.grant?;
         let front = self.position_on(i, mine) + v.length_m / 2.0;
         let t = self.time_s();
+        let braking_m = v.speed_mps * v.speed_mps / (2.0 * MAX_BRAKING_MPS2);
         v.yield_to
             .iter()
             .filter(|y| y.from_s <= t)
-            .map(|y| y.enter_m - front)
+            .map(|y| (y.kind, y.enter_m - front))
+            .filter(|&(kind, gap)| kind != YieldKind::OfUnbidden || gap >= braking_m)
+            .map(|(_, gap)| gap)
             .min_by(f64::total_cmp)
     }
 }

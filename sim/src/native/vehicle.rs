@@ -46,10 +46,22 @@ pub(crate) struct Yield {
     /// of way assigns, one reaction time late for a car seen entering the box
     /// without it.
     pub from_s: f64,
-    /// Given to a car that entered the box without the right of way.
-    pub unbidden: bool,
+    /// Who the yield is between.
+    pub kind: YieldKind,
     /// Since when that car has stood or crept, if it does.
     pub waiting_since: Option<f64>,
+}
+
+/// Who a [`Yield`] is between.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum YieldKind {
+    /// One the right of way assigned, from an earlier grant to a later one.
+    Assigned,
+    /// To a car that entered the box without the right of way.
+    ToUnbidden,
+    /// Of that car, to one that could not stop for it: kept only while the car
+    /// can still stop before the zone (once it cannot, it clears the zone).
+    OfUnbidden,
 }
 
 /// How many past speeds a vehicle keeps for followers that see it late.
