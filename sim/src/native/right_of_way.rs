@@ -342,7 +342,8 @@ impl World {
     }
 
     /// The stop the yields of vehicle `i` impose: the gap to the nearest zone it
-    /// must keep clear of, if any.
+    /// must keep clear of, if any (of the yields its driver acts on already; of a
+    /// car that entered unbidden, those it can still stop for).
     pub(crate) fn yield_gap_m(&self, i: usize) -> Option<f64> {
         let v = &self.vehicles[i];
         let mine = v.grant?;

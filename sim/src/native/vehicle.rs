@@ -48,7 +48,8 @@ pub(crate) struct Yield {
     pub from_s: f64,
     /// Who the yield is between.
     pub kind: YieldKind,
-    /// Since when that car has stood or crept, if it does.
+    /// For a yield to a car that entered unbidden: since when that car has stood
+    /// or crept, if it does.
     pub waiting_since: Option<f64>,
 }
 
@@ -155,8 +156,8 @@ pub(crate) struct Vehicle {
     /// When it first asked for the right of way at the coming intersection.
     pub request_s: Option<f64>,
     /// It entered its connector without the right of way (only an ego driven by
-    /// something other than the simulator's driver logic can): the holders that
-    /// have not reached a zone shared with it are still to be told to yield.
+    /// something other than the simulator's driver logic can), and the holders of
+    /// conflicting grants are still to be told who yields to whom.
     pub entered_unbidden: bool,
 }
 
