@@ -70,6 +70,11 @@ impl World {
         }
     }
 
+    /// Position of the front of vehicle `i` along connector `c` (negative before it).
+    fn front_on(&self, i: usize, c: LaneIndex) -> f64 {
+        self.position_on(i, c) + self.vehicles[i].length_m / 2.0
+    }
+
     /// Whether vehicle `j` on connector `cj` is past its zone with `ci`.
     pub(crate) fn has_cleared(&self, j: usize, cj: LaneIndex, ci: LaneIndex) -> bool {
         let Some(zone) = self.network.conflicts[cj].iter().find(|z| z.other == ci) else {
@@ -93,7 +98,7 @@ impl World {
         };
         let (vi, vj) = (&self.vehicles[i], &self.vehicles[j]);
         let p = &vj.driver;
-        let front_j = self.position_on(j, cj) + vj.length_m / 2.0;
+        let front_j = self.front_on(j, cj);
         let stop_j = vj.speed_mps * vj.speed_mps / (2.0 * p.comfort_decel_mps2) + 2.0;
         if enter_j - front_j < stop_j {
             return false;
@@ -238,9 +243,8 @@ impl World {
     /// Whether the front of vehicle `o` on connector `co` is short of its zone with
     /// `c`.
     fn short_of(&self, o: usize, co: LaneIndex, c: LaneIndex) -> bool {
-        self.zone(co, c).is_some_and(|(enter_m, _)| {
-            self.position_on(o, co) + self.vehicles[o].length_m / 2.0 < enter_m
-        })
+        self.zone(co, c)
+            .is_some_and(|(enter_m, _)| self.front_on(o, co) < enter_m)
     }
 
     /// Drivers see a car that has entered the box without the right of way: every
@@ -269,7 +273,7 @@ impl World {
                     continue;
                 };
                 let vj = &self.vehicles[j];
-                let front_j = self.position_on(j, cj) + vj.length_m / 2.0;
+                let front_j = self.front_on(j, cj);
                 let reaction_s = vj.reaction_s(self.ego_command);
                 let stop_m = vj.speed_mps * reaction_s
                     + vj.speed_mps * vj.speed_mps / (2.0 * MAX_BRAKING_MPS2);
@@ -347,7 +351,7 @@ impl World {
     pub(crate) fn yield_gap_m(&self, i: usize) -> Option<f64> {
         let v = &self.vehicles[i];
         let mine = v.grant?;
-        let front = self.position_on(i, mine) + v.length_m / 2.0;
+        let front = self.front_on(i, mine);
         let t = self.time_s();
         let braking_m = v.speed_mps * v.speed_mps / (2.0 * MAX_BRAKING_MPS2);
         v.yield_to
