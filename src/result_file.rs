@@ -23,8 +23,9 @@ use stack::{RunConfig, RunOptions};
 /// and `min_pet_s`, settings `score_frames`; 6: settings `fusion`; 7: outcomes
 /// record `box_entry_s`; 8: tiered alarms — settings `warning_mtfa_hours`, a
 /// detector's system calibration its `warning`, outcomes `warning_s`,
-/// `cautious_s` and `distance_m`, and the `tiered` policy).
-pub const SCHEMA_VERSION: u32 = 8;
+/// `cautious_s` and `distance_m`, and the `tiered` policy; 9: outcomes record
+/// the follower's `min_rear_ttc_s` and `time_below_severe_rear_ttc_s`).
+pub const SCHEMA_VERSION: u32 = 9;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";

@@ -75,7 +75,8 @@ pub fn warning_line(r: &ExperimentResult, calibration: &Calibration) -> String {
     )
 }
 
-/// One line per handover policy: collisions, minimum TTC, hard brakes, when the
+/// One line per handover policy: collisions, minimum TTC with the leader and of
+/// the nearest follower, hard brakes, when the
 /// human took over (and, with tiered alarms, the warning, the time cautious and
 /// the distance driven); one line saying why there are none after an open-loop
 /// run.
@@ -89,8 +90,8 @@ pub fn outcome_table(r: &ExperimentResult) -> String {
         .iter()
         .any(|o| o.handover == stack::closed_loop::Handover::Tiered);
     let mut out = format!(
-        "{:<9} {:>10} {:>11} {:>11} {:>11} {:>9}",
-        "handover", "collisions", "min_ttc_s", "hard_brakes", "max_decel", "human_at"
+        "{:<9} {:>10} {:>11} {:>11} {:>11} {:>11} {:>9}",
+        "handover", "collisions", "min_ttc_s", "rear_ttc_s", "hard_brakes", "max_decel", "human_at"
     );
     if tiered {
         out.push_str(&format!(
@@ -101,10 +102,11 @@ pub fn outcome_table(r: &ExperimentResult) -> String {
     out.push('\n');
     for o in &r.outcomes {
         out.push_str(&format!(
-            "{:<9} {:>10} {:>11} {:>11} {:>11.1} {:>9}",
+            "{:<9} {:>10} {:>11} {:>11} {:>11} {:>11.1} {:>9}",
             o.handover.name(),
             o.collisions,
             opt(o.min_ttc_s, 2),
+            opt(o.min_rear_ttc_s, 2),
             o.hard_brakes,
             o.max_decel_mps2,
             opt(o.human_from_s, 1)

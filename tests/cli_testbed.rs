@@ -69,7 +69,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
-    assert_eq!(results["schema_version"], 8);
+    assert_eq!(results["schema_version"], 9);
     assert_eq!(results["settings"]["metric"], "fde");
     assert_eq!(results["settings"]["fusion"], "max");
     assert_eq!(results["metric"], "fde");

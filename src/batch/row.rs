@@ -59,6 +59,10 @@ pub(super) struct Severity {
     pub(super) below_severe_ttc_s: f64,
     /// The smallest time-to-collision.
     pub(super) min_ttc_s: Option<f64>,
+    /// Time with a follower's time-to-collision below 1.5 s.
+    pub(super) below_severe_rear_ttc_s: f64,
+    /// The smallest time-to-collision of a follower.
+    pub(super) min_rear_ttc_s: Option<f64>,
     /// The smallest post-encroachment time in an intersection box.
     pub(super) min_pet_s: Option<f64>,
 }
@@ -100,6 +104,8 @@ impl Row {
             v.outcomes.get(i).map_or(Severity::default(), |o| Severity {
                 below_severe_ttc_s: o.time_below_severe_ttc_s,
                 min_ttc_s: o.min_ttc_s,
+                below_severe_rear_ttc_s: o.time_below_severe_rear_ttc_s,
+                min_rear_ttc_s: o.min_rear_ttc_s,
                 min_pet_s: o.min_pet_s,
             })
         };

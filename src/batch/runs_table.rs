@@ -17,7 +17,7 @@ use super::record::{RunRecord, cell, optional_cell};
 pub const RUNS_CSV: &str = "runs.csv";
 
 /// The outcome columns of each policy.
-const POLICY_COLUMNS: [&str; 12] = [
+const POLICY_COLUMNS: [&str; 14] = [
     "alarm_s",
     "false_handover",
     "human_from_s",
@@ -25,6 +25,8 @@ const POLICY_COLUMNS: [&str; 12] = [
     "hard_brakes",
     "min_ttc_s",
     "time_below_severe_ttc_s",
+    "min_rear_ttc_s",
+    "time_below_severe_rear_ttc_s",
     "min_pet_s",
     "box_entry_s",
     "warning_s",
@@ -32,7 +34,7 @@ const POLICY_COLUMNS: [&str; 12] = [
     "distance_m",
 ];
 
-fn policy_cells(o: Option<&Outcome>) -> [String; 12] {
+fn policy_cells(o: Option<&Outcome>) -> [String; 14] {
     match o {
         None => Default::default(),
         Some(o) => [
@@ -43,6 +45,8 @@ fn policy_cells(o: Option<&Outcome>) -> [String; 12] {
             o.hard_brakes.to_string(),
             optional_cell(o.min_ttc_s),
             format!("{}", o.time_below_severe_ttc_s),
+            optional_cell(o.min_rear_ttc_s),
+            format!("{}", o.time_below_severe_rear_ttc_s),
             optional_cell(o.min_pet_s),
             optional_cell(o.box_entry_s),
             optional_cell(o.warning_s),
@@ -151,6 +155,8 @@ mod tests {
             first_collision_s: None,
             min_ttc_s: Some(2.5),
             time_below_severe_ttc_s: 0.3,
+            min_rear_ttc_s: Some(4.0),
+            time_below_severe_rear_ttc_s: 0.2,
             min_pet_s: None,
             box_entry_s: None,
             hard_brakes: 1,
@@ -217,10 +223,10 @@ mod tests {
         assert_eq!(
             lines[1],
             "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,,\
-             41,false,43.5,0,1,2.5,0.3,,,35,0,1200,\
-             ,false,,1,1,2.5,0.3,,,,0,1200,\
-             41,false,43.5,0,1,2.5,0.3,,,35,0,1200,\
-             41,false,43.5,0,1,2.5,0.3,,,35,55,1200"
+             41,false,43.5,0,1,2.5,0.3,4,0.2,,,35,0,1200,\
+             ,false,,1,1,2.5,0.3,4,0.2,,,,0,1200,\
+             41,false,43.5,0,1,2.5,0.3,4,0.2,,,35,0,1200,\
+             41,false,43.5,0,1,2.5,0.3,4,0.2,,,35,55,1200"
         );
         assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
     }

@@ -88,14 +88,17 @@ fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>)
     let severe = stack::closed_loop::SEVERE_TTC_S;
     let mut md = format!(
         "\nConflicts (the same seeds under each policy), monitor / none / oracle: the mean \
-         time per run with a time-to-collision below {severe} s, the runs whose \
-         time-to-collision fell below {severe} s, and the runs with a post-encroachment time \
-         below {severe} s with a road user whose path crossed the ego's in an intersection \
-         (– on roads without one).\n\n"
+         time per run with a time-to-collision with the leader below {severe} s, the runs \
+         whose time-to-collision fell below {severe} s, the same for the nearest follower \
+         closing in on the ego (the rear-end conflict a hard brake creates), and the runs \
+         with a post-encroachment time below {severe} s with a road user whose path crossed \
+         the ego's in an intersection (– on roads without one).\n\n"
     );
     let columns = [
         format!("time below TTC {severe} s per run (s)"),
         format!("runs with TTC below {severe} s"),
+        format!("time below a follower's TTC {severe} s per run (s)"),
+        format!("runs with a follower's TTC below {severe} s"),
         format!("runs with PET below {severe} s"),
     ];
     let mut head = vec!["runs"];
@@ -106,31 +109,32 @@ fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>)
         if runs.is_empty() {
             continue;
         }
-        let mean_below = (0..3)
-            .map(|i| {
-                let total: f64 = runs.iter().map(|r| r[i].below_severe_ttc_s).sum();
+        let per_policy = |cell: &dyn Fn(usize) -> String| -> String {
+            (0..3).map(cell).collect::<Vec<_>>().join(" / ")
+        };
+        let mean = |pick: fn(&Severity) -> f64| -> String {
+            per_policy(&|i| {
+                let total: f64 = runs.iter().map(|r| pick(&r[i])).sum();
                 format!("{:.2}", total / runs.len() as f64)
             })
-            .collect::<Vec<_>>()
-            .join(" / ");
+        };
         let count = |pick: fn(&Severity) -> Option<f64>| -> String {
-            (0..3)
-                .map(|i| {
-                    runs.iter()
-                        .filter(|r| pick(&r[i]).is_some_and(|v| v < severe))
-                        .count()
-                        .to_string()
-                })
-                .collect::<Vec<_>>()
-                .join(" / ")
+            per_policy(&|i| {
+                runs.iter()
+                    .filter(|r| pick(&r[i]).is_some_and(|v| v < severe))
+                    .count()
+                    .to_string()
+            })
         };
         let has_box = runs.iter().any(|r| r.iter().any(|s| s.min_pet_s.is_some()));
         md.push_str(&row_start(parameters, key));
         md.push_str(&format!(
-            "| {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} |\n",
             runs.len(),
-            mean_below,
+            mean(|s| s.below_severe_ttc_s),
             count(|s| s.min_ttc_s),
+            mean(|s| s.below_severe_rear_ttc_s),
+            count(|s| s.min_rear_ttc_s),
             if has_box {
                 count(|s| s.min_pet_s)
             } else {
@@ -296,6 +300,7 @@ mod tests {
             below_severe_ttc_s: below,
             min_ttc_s: ttc,
             min_pet_s: pet,
+            ..Severity::default()
         };
         let a = Row {
             severity: Some([
@@ -314,7 +319,15 @@ mod tests {
             ]),
             ..row("junction", "cv", Some([(0, 0); 3]))
         };
-        let straight = row("straight", "cv", Some([(0, 0); 3]));
+        let rear = |below, ttc| Severity {
+            below_severe_rear_ttc_s: below,
+            min_rear_ttc_s: ttc,
+            ..Severity::default()
+        };
+        let straight = Row {
+            severity: Some([rear(0.5, Some(1.0)), rear(0.0, Some(2.0)), rear(0.0, None)]),
+            ..row("straight", "cv", Some([(0, 0); 3]))
+        };
         let key = |s: &str| (Vec::new(), s.to_owned(), "cv".to_owned(), "mix".to_owned());
         let groups = BTreeMap::from([
             (key("junction"), vec![&a, &b]),
@@ -322,11 +335,17 @@ mod tests {
         ]);
         let md = severity_table(&[], &groups);
         assert!(
-            md.contains("| junction | cv | mix | 2 | 0.20 / 0.60 / 0.00 | 1 / 2 / 0 | 1 / 1 / 0 |"),
+            md.contains(
+                "| junction | cv | mix | 2 | 0.20 / 0.60 / 0.00 | 1 / 2 / 0 | 0.00 / 0.00 / 0.00 \
+                 | 0 / 0 / 0 | 1 / 1 / 0 |"
+            ),
             "{md}"
         );
         assert!(
-            md.contains("| straight | cv | mix | 1 | 0.00 / 0.00 / 0.00 | 0 / 0 / 0 | – |"),
+            md.contains(
+                "| straight | cv | mix | 1 | 0.00 / 0.00 / 0.00 | 0 / 0 / 0 | 0.50 / 0.00 / 0.00 \
+                 | 1 / 0 / 0 | – |"
+            ),
             "{md}"
         );
     }

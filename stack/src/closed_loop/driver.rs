@@ -90,6 +90,14 @@ impl Corridor {
         (s > 0.0 && s <= self.length_m && inside).then(|| self.bumper_gap(s, other))
     }
 
+    /// The bumper-to-bumper gap from a body of `other` size at `p` to the ego's
+    /// rear, if it is in the corridor's extension behind the ego (as long as the
+    /// corridor, and as wide).
+    pub fn gap_behind(&self, p: Point, other: Size) -> Option<f64> {
+        let (s, inside) = self.locate(p, other);
+        (s < 0.0 && -s <= self.length_m && inside).then(|| self.bumper_gap(-s, other))
+    }
+
     /// Speed of a body moving by `delta` in `dt_s`, projected on the corridor.
     pub fn along(&self, delta: Point, dt_s: f64) -> f64 {
         (delta.x_m * self.forward.x_m + delta.y_m * self.forward.y_m) / dt_s
@@ -116,11 +124,28 @@ pub fn nearest_perceived(
     corridor: &Corridor,
     others: impl Iterator<Item = (AgentState, Size)>,
 ) -> Option<(f64, f64)> {
+    nearest(corridor, others, Corridor::gap_to)
+}
+
+/// The nearest `(gap, speed along the corridor)` among agents behind the ego on
+/// its line of travel: the follower that would run into it if it braked.
+pub fn nearest_behind(
+    corridor: &Corridor,
+    others: impl Iterator<Item = (AgentState, Size)>,
+) -> Option<(f64, f64)> {
+    nearest(corridor, others, Corridor::gap_behind)
+}
+
+/// The agent with the smallest `gap` (where it has one), and its speed along the
+/// corridor.
+fn nearest(
+    corridor: &Corridor,
+    others: impl Iterator<Item = (AgentState, Size)>,
+    gap: fn(&Corridor, Point, Size) -> Option<f64>,
+) -> Option<(f64, f64)> {
     others
         .filter_map(|(a, size)| {
-            corridor
-                .gap_to(Point::new(a.x_m, a.y_m), size)
-                .map(|g| (g, corridor.speed_of(&a)))
+            gap(corridor, Point::new(a.x_m, a.y_m), size).map(|g| (g, corridor.speed_of(&a)))
         })
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
@@ -174,4 +199,52 @@ pub fn nearest_predicted(
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sim::frame::LaneId;
+
+    const CAR: Size = Size {
+        length_m: 4.6,
+        width_m: 1.8,
+    };
+
+    fn car(id: u32, x_m: f64, y_m: f64, speed_mps: f64) -> (AgentState, Size) {
+        let a = AgentState {
+            id,
+            x_m,
+            y_m,
+            heading_rad: 0.0,
+            speed_mps,
+            lane: LaneId(0),
+        };
+        (a, CAR)
+    }
+
+    #[test]
+    fn the_follower_is_the_nearest_car_behind_on_the_ego_s_line() {
+        let (ego, _) = car(0, 100.0, 0.0, 20.0);
+        let corridor = Corridor::ahead(&ego, CAR, 80.0, 0.3);
+        let others = [
+            car(1, 130.0, 0.0, 18.0), // ahead: the leader, not a follower
+            car(2, 90.0, 3.5, 25.0),  // behind, in the next lane
+            car(3, 80.0, 0.4, 24.0),  // behind, slightly off the centre line
+            car(4, 60.0, 0.0, 30.0),  // behind it
+            car(5, 10.0, 0.0, 40.0),  // beyond the corridor's length
+        ];
+        let (gap, speed) = nearest_behind(&corridor, others.into_iter()).unwrap();
+        assert!((gap - (20.0 - CAR.length_m)).abs() < 1e-9, "{gap}");
+        assert_eq!(speed, 24.0);
+        let (lead_gap, _) = nearest_perceived(&corridor, others.into_iter()).unwrap();
+        assert!(
+            (lead_gap - (30.0 - CAR.length_m)).abs() < 1e-9,
+            "{lead_gap}"
+        );
+        assert_eq!(
+            nearest_behind(&corridor, [others[1], others[4]].into_iter()),
+            None
+        );
+    }
 }

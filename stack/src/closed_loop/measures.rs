@@ -1,7 +1,8 @@
 //! The outcome measures of a closed-loop run, on true states: hard braking,
-//! time-to-collision with the perceived leader (its minimum, and how long it stays
-//! below [`SEVERE_TTC_S`]), post-encroachment time in an intersection box, and
-//! contacts.
+//! time-to-collision with the perceived leader and of the nearest follower (the
+//! rear-end conflict a hard brake creates; for each its minimum, and how long it
+//! stays below [`SEVERE_TTC_S`]), post-encroachment time in an intersection box,
+//! and contacts.
 
 use sim::frame::AgentId;
 
@@ -14,6 +15,33 @@ use crate::record::{Event, Recorder};
 /// of traffic-conflict studies).
 pub const SEVERE_TTC_S: f64 = 1.5;
 
+/// Time-to-collision of one pair of bodies on a line, as the run goes.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Ttc {
+    /// The smallest so far (`None`: they never closed in).
+    pub(super) min_s: Option<f64>,
+    /// Time spent below [`SEVERE_TTC_S`].
+    pub(super) below_severe_s: f64,
+}
+
+impl Ttc {
+    /// Takes a step of `step_s` with the rear body `gap_m` behind the front one,
+    /// closing in at `closing_mps` (nothing when there is no such pair).
+    fn observe(&mut self, pair: Option<(f64, f64)>, step_s: f64) {
+        let Some((gap_m, closing_mps)) = pair else {
+            return;
+        };
+        if closing_mps <= 0.0 {
+            return;
+        }
+        let ttc = gap_m.max(0.0) / closing_mps;
+        self.min_s = Some(self.min_s.map_or(ttc, |x| x.min(ttc)));
+        if ttc < SEVERE_TTC_S {
+            self.below_severe_s += step_s;
+        }
+    }
+}
+
 /// What the run has measured so far.
 pub(super) struct Measures {
     step_s: f64,
@@ -23,9 +51,10 @@ pub(super) struct Measures {
     pub(super) collisions: u32,
     pub(super) first_collision_s: Option<f64>,
     touching: Vec<AgentId>,
-    pub(super) min_ttc_s: Option<f64>,
-    /// Time spent with a time-to-collision below [`SEVERE_TTC_S`].
-    pub(super) below_severe_ttc_s: f64,
+    /// The ego closing in on its perceived leader.
+    pub(super) ttc: Ttc,
+    /// The nearest follower closing in on the ego.
+    pub(super) rear_ttc: Ttc,
     pub(super) encroachments: Encroachments,
     pub(super) hard_brakes: u32,
     braking_hard: bool,
@@ -47,8 +76,8 @@ impl Measures {
             collisions: 0,
             first_collision_s: None,
             touching: Vec::new(),
-            min_ttc_s: None,
-            below_severe_ttc_s: 0.0,
+            ttc: Ttc::default(),
+            rear_ttc: Ttc::default(),
             encroachments: Encroachments::new(box_half_size_m),
             hard_brakes: 0,
             braking_hard: false,
@@ -66,15 +95,15 @@ impl Measures {
         }
         self.previous_speed = Some(ego.speed_mps);
         self.distance_m += ego.speed_mps * self.step_s;
-        if let Some((gap, lead_mps)) = scene.perceived
-            && ego.speed_mps > lead_mps
-        {
-            let ttc = gap.max(0.0) / (ego.speed_mps - lead_mps);
-            self.min_ttc_s = Some(self.min_ttc_s.map_or(ttc, |x: f64| x.min(ttc)));
-            if ttc < SEVERE_TTC_S {
-                self.below_severe_ttc_s += self.step_s;
-            }
-        }
+        let v = ego.speed_mps;
+        self.ttc.observe(
+            scene.perceived.map(|(gap, lead)| (gap, v - lead)),
+            self.step_s,
+        );
+        self.rear_ttc.observe(
+            scene.follower.map(|(gap, follower)| (gap, follower - v)),
+            self.step_s,
+        );
         let others = scene.frame.agents.iter().filter(|a| a.id != ego.id);
         self.encroachments.observe(t, ego, others);
         for (a, size) in scene.others() {
@@ -112,5 +141,28 @@ impl Measures {
             }
             _ => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_to_collision_counts_only_a_pair_closing_in() {
+        let mut ttc = Ttc::default();
+        ttc.observe(None, 0.1);
+        ttc.observe(Some((10.0, -2.0)), 0.1);
+        ttc.observe(Some((10.0, 0.0)), 0.1);
+        assert_eq!((ttc.min_s, ttc.below_severe_s), (None, 0.0));
+        ttc.observe(Some((10.0, 5.0)), 0.1);
+        ttc.observe(Some((4.0, 4.0)), 0.1);
+        ttc.observe(Some((-0.5, 4.0)), 0.1);
+        assert_eq!(ttc.min_s, Some(0.0));
+        assert!(
+            (ttc.below_severe_s - 0.2).abs() < 1e-12,
+            "{}",
+            ttc.below_severe_s
+        );
     }
 }

@@ -21,6 +21,16 @@ pub struct Outcome {
     /// recorded read as 0.
     #[serde(default)]
     pub time_below_severe_ttc_s: f64,
+    /// Smallest time-to-collision of the nearest follower behind the ego on its
+    /// line of travel (the rear-end conflict a hard brake creates; `None`: no
+    /// follower ever closed in). Files written before it was recorded read as
+    /// `None`.
+    #[serde(default)]
+    pub min_rear_ttc_s: Option<f64>,
+    /// Time spent with that follower's time-to-collision below 1.5 s. Files
+    /// written before it was recorded read as 0.
+    #[serde(default)]
+    pub time_below_severe_rear_ttc_s: f64,
     /// Smallest post-encroachment time in the intersection box with a road user
     /// whose path crossed the ego's (`None`: no shared spot, or no intersection).
     #[serde(default)]

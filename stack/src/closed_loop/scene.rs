@@ -1,13 +1,14 @@
 //! What the automated driver and the outcome measures see on a step: the ego, the
 //! corridor ahead of it, the other agents with their sizes, the nearest leader
-//! perceived in the corridor and the intersection ahead.
+//! perceived in the corridor, the nearest follower behind the ego and the
+//! intersection ahead.
 
 use scenarios::EGO_ID;
 use sim::JunctionAhead;
 use sim::frame::{AgentId, AgentState, Frame, Size};
 
 use super::config::LoopConfig;
-use super::driver::{Corridor, nearest_perceived};
+use super::driver::{Corridor, nearest_behind, nearest_perceived};
 use crate::stepping::LoopError;
 
 /// Size assumed for an agent whose size the backend does not know.
@@ -30,6 +31,9 @@ pub(super) struct Scene<'a> {
     pub(super) corridor: Corridor,
     /// The nearest perceived `(gap, speed along the corridor)` in it.
     pub(super) perceived: Option<(f64, f64)>,
+    /// The nearest `(gap, speed along the corridor)` behind the ego, in the
+    /// corridor's extension backwards.
+    pub(super) follower: Option<(f64, f64)>,
     /// The intersection ahead, when the backend knows it and the automated
     /// driver drives.
     pub(super) junction: Option<JunctionAhead>,
@@ -65,10 +69,12 @@ impl<'a> Scene<'a> {
             ego_size,
             corridor,
             perceived: None,
+            follower: None,
             junction,
             sizes,
         };
         scene.perceived = nearest_perceived(&scene.corridor, scene.others());
+        scene.follower = nearest_behind(&scene.corridor, scene.others());
         Ok(scene)
     }
 
