@@ -83,21 +83,6 @@ impl Corridor {
         s - self.ego_half_length_m - other.length_m / 2.0
     }
 
-    /// The bumper-to-bumper gap to a body of `other` size at `p`, if it is in the
-    /// corridor ahead.
-    pub fn gap_to(&self, p: Point, other: Size) -> Option<f64> {
-        let (s, inside) = self.locate(p, other);
-        (s > 0.0 && s <= self.length_m && inside).then(|| self.bumper_gap(s, other))
-    }
-
-    /// The bumper-to-bumper gap from a body of `other` size at `p` to the ego's
-    /// rear, if it is in the corridor's extension behind the ego (as long as the
-    /// corridor, and as wide).
-    pub fn gap_behind(&self, p: Point, other: Size) -> Option<f64> {
-        let (s, inside) = self.locate(p, other);
-        (s < 0.0 && -s <= self.length_m && inside).then(|| self.bumper_gap(-s, other))
-    }
-
     /// Speed of a body moving by `delta` in `dt_s`, projected on the corridor.
     pub fn along(&self, delta: Point, dt_s: f64) -> f64 {
         (delta.x_m * self.forward.x_m + delta.y_m * self.forward.y_m) / dt_s
@@ -119,35 +104,34 @@ pub fn nearer(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64, f64)
     }
 }
 
-/// The nearest `(gap, speed along the corridor)` among perceived agents.
-pub fn nearest_perceived(
-    corridor: &Corridor,
-    others: impl Iterator<Item = (AgentState, Size)>,
-) -> Option<(f64, f64)> {
-    nearest(corridor, others, Corridor::gap_to)
-}
+/// A road user on the ego's line of travel: its bumper-to-bumper gap to the ego
+/// and its speed along the corridor.
+pub type GapAndSpeed = (f64, f64);
 
-/// The nearest `(gap, speed along the corridor)` among agents behind the ego on
-/// its line of travel: the follower that would run into it if it braked.
-pub fn nearest_behind(
+/// The nearest perceived agents on the ego's line of travel, each as `(gap, speed
+/// along the corridor)`: the leader in the corridor ahead, and the follower in
+/// its extension behind the ego (as long and as wide), the car that would run
+/// into it if it braked.
+pub fn leader_and_follower(
     corridor: &Corridor,
     others: impl Iterator<Item = (AgentState, Size)>,
-) -> Option<(f64, f64)> {
-    nearest(corridor, others, Corridor::gap_behind)
-}
-
-/// The agent with the smallest `gap` (where it has one), and its speed along the
-/// corridor.
-fn nearest(
-    corridor: &Corridor,
-    others: impl Iterator<Item = (AgentState, Size)>,
-    gap: fn(&Corridor, Point, Size) -> Option<f64>,
-) -> Option<(f64, f64)> {
-    others
-        .filter_map(|(a, size)| {
-            gap(corridor, Point::new(a.x_m, a.y_m), size).map(|g| (g, corridor.speed_of(&a)))
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0))
+) -> (Option<GapAndSpeed>, Option<GapAndSpeed>) {
+    let (mut leader, mut follower): (Option<GapAndSpeed>, Option<GapAndSpeed>) = (None, None);
+    for (a, size) in others {
+        let (s, inside) = corridor.locate(Point::new(a.x_m, a.y_m), size);
+        if !inside || s == 0.0 || s.abs() > corridor.length_m {
+            continue;
+        }
+        let (nearest, gap) = if s > 0.0 {
+            (&mut leader, corridor.bumper_gap(s, size))
+        } else {
+            (&mut follower, corridor.bumper_gap(-s, size))
+        };
+        if nearest.is_none_or(|(g, _)| gap < g) {
+            *nearest = Some((gap, corridor.speed_of(&a)));
+        }
+    }
+    (leader, follower)
 }
 
 /// Deceleration beyond which a driver no longer stops for a predicted crossing.
@@ -234,17 +218,17 @@ mod tests {
             car(4, 60.0, 0.0, 30.0),  // behind it
             car(5, 10.0, 0.0, 40.0),  // beyond the corridor's length
         ];
-        let (gap, speed) = nearest_behind(&corridor, others.into_iter()).unwrap();
+        let (leader, follower) = leader_and_follower(&corridor, others.into_iter());
+        let (gap, speed) = follower.unwrap();
         assert!((gap - (20.0 - CAR.length_m)).abs() < 1e-9, "{gap}");
         assert_eq!(speed, 24.0);
-        let (lead_gap, _) = nearest_perceived(&corridor, others.into_iter()).unwrap();
+        let (lead_gap, lead_speed) = leader.unwrap();
         assert!(
             (lead_gap - (30.0 - CAR.length_m)).abs() < 1e-9,
             "{lead_gap}"
         );
-        assert_eq!(
-            nearest_behind(&corridor, [others[1], others[4]].into_iter()),
-            None
-        );
+        assert_eq!(lead_speed, 18.0);
+        let aside = leader_and_follower(&corridor, [others[1], others[4]].into_iter());
+        assert_eq!(aside, (None, None));
     }
 }

@@ -8,7 +8,7 @@ use sim::JunctionAhead;
 use sim::frame::{AgentId, AgentState, Frame, Size};
 
 use super::config::LoopConfig;
-use super::driver::{Corridor, nearest_behind, nearest_perceived};
+use super::driver::{Corridor, leader_and_follower};
 use crate::stepping::LoopError;
 
 /// Size assumed for an agent whose size the backend does not know.
@@ -73,8 +73,7 @@ impl<'a> Scene<'a> {
             junction,
             sizes,
         };
-        scene.perceived = nearest_perceived(&scene.corridor, scene.others());
-        scene.follower = nearest_behind(&scene.corridor, scene.others());
+        (scene.perceived, scene.follower) = leader_and_follower(&scene.corridor, scene.others());
         Ok(scene)
     }
 
