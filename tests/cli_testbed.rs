@@ -220,7 +220,10 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     let md = std::fs::read_to_string(reference.join("summary.md")).unwrap();
     let (_, paired) = md.split_once("Paired outcomes").expect("a paired table");
     let (paired, conflicts) = paired.split_once("Conflicts").expect("a conflict table");
-    let (conflicts, timing) = conflicts
+    let (conflicts, rear) = conflicts
+        .split_once("Paired rear-end conflicts")
+        .expect("a paired rear-end table");
+    let (rear, timing) = rear
         .split_once("Hazard timing")
         .expect("a hazard-timing table");
     fn group_rows(table: &str) -> Vec<&str> {
@@ -249,6 +252,12 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
             .any(|r| r.starts_with("| intersection-ood") && !r.ends_with("| – |")),
         "{md}"
     );
+    // Rear-end conflicts, paired as the collisions are.
+    let rows = group_rows(rear);
+    assert_eq!(rows.len(), 2, "{md}");
+    for r in rows {
+        assert!(r.contains("| 8 |") && r.contains(", p = "), "{r}");
+    }
     // Hazard timing: the ego's entry into the box after the onset, at the
     // intersection only.
     let rows = group_rows(timing);

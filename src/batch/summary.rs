@@ -39,31 +39,65 @@ const CSV_HEADER: [&str; 17] = [
 /// The paired-outcomes table of the closed-loop groups: runs with a collision per
 /// policy, and the monitor's and the oracle's handover against none, run by run.
 fn paired_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
-    let mut md = String::from(
-        "\nPaired outcomes (the same seeds under each policy): runs with a collision, and each \
+    let intro = "\nPaired outcomes (the same seeds under each policy): runs with a collision, and each \
          handover against none — the change in the share of runs with a collision, its \
          bootstrap 95 % interval, the exact McNemar p-value and the discordant runs (only \
          this policy / only none); a difference resting on no discordant run tests nothing. \
          The share of the oracle's benefit the monitor recovers has its bootstrap 95 % \
-         interval when the oracle's benefit holds in 95 % of the resamples.\n\n\
-",
+         interval when the oracle's benefit holds in 95 % of the resamples.\n\n";
+    paired_event_table(
+        parameters,
+        groups,
+        intro,
+        "runs with a collision monitor / none / oracle",
+        |r| r.outcomes.map(|o| [o[0].0 > 0, o[1].0 > 0, o[2].0 > 0]),
+    )
+}
+
+/// The same pairing for the rear-end conflict: runs in which the nearest follower's
+/// time-to-collision with the ego fell below 1.5 s.
+fn paired_rear_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
+    let severe = stack::closed_loop::SEVERE_TTC_S;
+    let intro = format!(
+        "\nPaired rear-end conflicts: the runs in which the nearest follower's \
+         time-to-collision with the ego fell below {severe} s, compared as the collisions \
+         above.\n\n"
     );
+    paired_event_table(
+        parameters,
+        groups,
+        &intro,
+        &format!("runs with a follower's TTC below {severe} s monitor / none / oracle"),
+        |r| {
+            r.severity
+                .map(|s| [0, 1, 2].map(|i| s[i].min_rear_ttc_s.is_some_and(|t| t < severe)))
+        },
+    )
+}
+
+/// A paired table of one per-run event (`event`: whether it happened under the
+/// monitor's handover, none and the oracle's; `None` for an open-loop run), with
+/// `intro` before it and `count_header` over the counts.
+fn paired_event_table(
+    parameters: &[String],
+    groups: &BTreeMap<GroupKey, Vec<&Row>>,
+    intro: &str,
+    count_header: &str,
+    event: impl Fn(&Row) -> Option<stack::paired::Paired>,
+) -> String {
+    let mut md = intro.to_owned();
     md.push_str(&table_head(
         parameters,
         &[
             "runs",
-            "runs with a collision monitor / none / oracle",
+            count_header,
             "monitor − none",
             "oracle − none",
             "share of the oracle's benefit recovered",
         ],
     ));
     for (key, rs) in groups {
-        let runs: Vec<stack::paired::Paired> = rs
-            .iter()
-            .filter_map(|r| r.outcomes)
-            .map(|o| [o[0].0 > 0, o[1].0 > 0, o[2].0 > 0])
-            .collect();
+        let runs: Vec<stack::paired::Paired> = rs.iter().filter_map(|r| event(r)).collect();
         if runs.is_empty() {
             continue;
         }
@@ -274,6 +308,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
     }
     md.push_str(&paired_table(parameters, &groups));
     md.push_str(&severity_table(parameters, &groups));
+    md.push_str(&paired_rear_table(parameters, &groups));
     md.push_str(&super::timing_table::timing_table(parameters, &groups));
     md.push_str(&super::tiered_table::tiered_table(parameters, &groups));
     let md_path = out.join("summary.md");
@@ -348,6 +383,44 @@ mod tests {
             ),
             "{md}"
         );
+    }
+
+    #[test]
+    fn rear_end_conflicts_are_paired_run_by_run_like_collisions() {
+        let rear = |ttc: [Option<f64>; 3]| Row {
+            severity: Some(ttc.map(|t| Severity {
+                min_rear_ttc_s: t,
+                ..Severity::default()
+            })),
+            ..row("junction", "cv", Some([(0, 0); 3]))
+        };
+        let (a, b, c) = (
+            rear([Some(1.2), Some(0.9), Some(3.0)]),
+            rear([None, Some(1.4), None]),
+            rear([Some(2.0), Some(2.0), Some(1.0)]),
+        );
+        let key = (
+            Vec::new(),
+            "junction".to_owned(),
+            "cv".to_owned(),
+            "mix".to_owned(),
+        );
+        let groups = BTreeMap::from([(key, vec![&a, &b, &c])]);
+        let md = paired_rear_table(&[], &groups);
+        assert!(
+            md.contains(
+                "| runs | runs with a follower's TTC below 1.5 s monitor / none / oracle |"
+            ),
+            "{md}"
+        );
+        // Monitor 1, none 2, oracle 1; the monitor against none: only none in one
+        // run; the oracle: one run each way.
+        assert!(
+            md.contains("| junction | cv | mix | 3 | 1 / 2 / 1 | -0.333"),
+            "{md}"
+        );
+        assert!(md.contains("p = 1.000 (0 / 1)"), "{md}");
+        assert!(md.contains("p = 1.000 (1 / 2)"), "{md}");
     }
 
     #[test]

@@ -13,7 +13,8 @@ use statrs::distribution::{Binomial, DiscreteCDF};
 /// Bootstrap resamples of an interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
 
-/// Whether each policy's run of one seed had a collision: monitor, none, oracle.
+/// Whether each policy's run of one seed had a collision (or whichever event is
+/// compared, such as a close call): monitor, none, oracle.
 pub type Paired = [bool; 3];
 
 /// Policy `a` against policy `b` on the same seeds.
