@@ -116,8 +116,9 @@ fn paired_event_table(
 }
 
 /// The conflict table of the closed-loop groups: per policy, the mean time per run
-/// with a time-to-collision below 1.5 s, the runs whose time-to-collision fell
-/// below 1.5 s, and the runs with a post-encroachment time below 1.5 s.
+/// with a time-to-collision below 1.5 s and the runs whose time-to-collision fell
+/// below 1.5 s, with the leader and of the nearest follower, and the runs with a
+/// post-encroachment time below 1.5 s.
 fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>) -> String {
     let severe = stack::closed_loop::SEVERE_TTC_S;
     let mut md = format!(

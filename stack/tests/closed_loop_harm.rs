@@ -1,11 +1,13 @@
 //! Harm in the closed loop depends on predictions: at an intersection the
 //! automated ego takes the right of way from where it predicts crossing traffic
 //! will be, so a predictor that misses the traffic sends it into conflicts; the
-//! human who takes over drives as the simulator's own drivers do.
+//! human who takes over drives as the simulator's own drivers do. On a straight
+//! road a predictor that sends cars into the ego's path brakes it for nothing,
+//! and the follower's time-to-collision measures the rear-end conflict.
 
 use predict::{ConstantVelocity, Point, PredictError, Predictor, PredictorKind};
 use sim::NativeBackend;
-use stack::closed_loop::{Handover, LoopConfig, Outcome, closed_loop};
+use stack::closed_loop::{Handover, LoopConfig, Outcome, SEVERE_TTC_S, closed_loop};
 use stack::monitor::{Monitor, MonitorConfig, Watch};
 use stack::record::NullRecorder;
 
@@ -52,11 +54,61 @@ position_noise_m = { min = 0.05, max = 0.5 }
 correlation_s = 0.3
 "#;
 
+/// Dense three-lane traffic, with a car placed close behind the ego that wants
+/// to go faster than it (and may not change lanes), so it follows the ego.
+const DENSE_STRAIGHT: &str = r#"
+[scenario]
+name = "dense-straight"
+description = "dense three-lane traffic with a car close behind the ego"
+seed = 1
+duration_s = 40.0
+[sampling]
+preset = "apolloscape"
+[road]
+layout = "straight"
+lanes = 3
+lane_width_m = 3.5
+length_m = 2000.0
+speed_limit_mps = 30.0
+[traffic]
+vehicles = 60
+inflow_vph = 3600.0
+desired_speed_mps = { mean = 24.0, std = 2.0 }
+[traffic.driver]
+time_headway_s = { min = 0.8, max = 2.2 }
+max_accel_mps2 = { min = 1.0, max = 2.5 }
+comfort_decel_mps2 = { min = 1.5, max = 3.0 }
+accel_noise_mps2 = 1.2
+accel_noise_s = 6.0
+reaction_s = { min = 0.5, max = 1.2 }
+[ego]
+lane = 1
+position_m = 300.0
+speed_mps = 22.0
+desired_speed_mps = 22.0
+[[agents]]
+id = 1
+lane = 1
+position_m = 285.0
+speed_mps = 22.0
+desired_speed_mps = 27.0
+[monitor]
+radius_m = 40.0
+[perception]
+position_noise_m = { min = 0.05, max = 0.5 }
+correlation_s = 0.3
+"#;
+
 fn scenario(name: &str) -> scenarios::Scenario {
-    if name == "busy-junction" {
-        return scenarios::Scenario::from_toml_str(BUSY_JUNCTION, "busy-junction").unwrap();
+    let fixture = match name {
+        "busy-junction" => Some(BUSY_JUNCTION),
+        "dense-straight" => Some(DENSE_STRAIGHT),
+        _ => None,
+    };
+    match fixture {
+        Some(toml) => scenarios::Scenario::from_toml_str(toml, name).unwrap(),
+        None => scenarios::builtin(name).unwrap().load().unwrap(),
     }
-    scenarios::builtin(name).unwrap().load().unwrap()
 }
 
 /// A predictor that expects every road user to stand where it was last seen.
@@ -75,6 +127,31 @@ impl Predictor for Standing {
     fn predict_into(&self, history: &[Point], out: &mut Vec<Point>) -> Result<(), PredictError> {
         out.clear();
         out.extend(std::iter::repeat_n(history[history.len() - 1], self.1));
+        Ok(())
+    }
+}
+
+/// Constant velocity, but every road user is predicted to move one lane to the
+/// right within a second: the cars of the lane left of the ego are predicted
+/// into its path.
+struct IntoTheNextLane(ConstantVelocity);
+
+impl Predictor for IntoTheNextLane {
+    fn kind(&self) -> PredictorKind {
+        PredictorKind::Cv
+    }
+    fn history_len(&self) -> usize {
+        self.0.history_len()
+    }
+    fn horizon(&self) -> usize {
+        self.0.horizon()
+    }
+    fn predict_into(&self, history: &[Point], out: &mut Vec<Point>) -> Result<(), PredictError> {
+        self.0.predict_into(history, out)?;
+        for (k, p) in out.iter_mut().enumerate() {
+            let share = ((k + 1) as f64 / 2.0).min(1.0);
+            *p = p.plus(Point::new(0.0, -3.5 * share));
+        }
         Ok(())
     }
 }
@@ -114,10 +191,7 @@ fn harmed(
     let collided = outcomes.iter().filter(|o| o.collisions > 0).count();
     let close = outcomes
         .iter()
-        .filter(|o| {
-            o.min_ttc_s
-                .is_some_and(|t| t < stack::closed_loop::SEVERE_TTC_S)
-        })
+        .filter(|o| o.min_ttc_s.is_some_and(|t| t < SEVERE_TTC_S))
         .count();
     (collided, close)
 }
@@ -168,7 +242,7 @@ fn conflicts_short_of_a_collision_are_measured_at_the_junction() {
     let severe = crashed
         .iter()
         .chain(&clear)
-        .filter(|&&p| p < stack::closed_loop::SEVERE_TTC_S)
+        .filter(|&&p| p < SEVERE_TTC_S)
         .count();
     assert!(
         severe > 0,
@@ -203,5 +277,46 @@ fn the_takeover_time_is_drawn_per_seed_and_shared_by_the_policies() {
         (human - alarm - a.takeover_s).abs() <= 0.1 + 1e-9,
         "the human drives one takeover time after the alarm: {alarm} {human} {}",
         a.takeover_s
+    );
+}
+
+#[test]
+fn phantom_braking_doubles_the_hard_brakes_and_followers_who_see_the_gap_at_once_keep_clear() {
+    let cv = ConstantVelocity::new(6, 6).unwrap();
+    let phantom = IntoTheNextLane(ConstantVelocity::new(6, 6).unwrap());
+    let (mut measured, mut brakes, mut closest) = (0, (0, 0), f64::INFINITY);
+    for seed in 1..=40 {
+        let (a, b) = (
+            outcome("dense-straight", seed, &cv, Handover::Never),
+            outcome("dense-straight", seed, &phantom, Handover::Never),
+        );
+        brakes = (brakes.0 + a.hard_brakes, brakes.1 + b.hard_brakes);
+        for o in [&a, &b] {
+            let severe = o.min_rear_ttc_s.is_some_and(|t| t < SEVERE_TTC_S);
+            assert_eq!(
+                severe,
+                o.time_below_severe_rear_ttc_s > 0.0,
+                "seed {seed}: {o:?}"
+            );
+        }
+        if let Some(t) = b.min_rear_ttc_s {
+            measured += 1;
+            closest = closest.min(t);
+        }
+    }
+    assert!(
+        brakes.1 > 2 * brakes.0,
+        "hard brakes cv / phantom {brakes:?}"
+    );
+    assert!(
+        measured >= 35,
+        "a follower closed in on {measured} of 40 runs"
+    );
+    // A follower sees its leader's speed one reaction time late but the gap at
+    // once, and the gap alone brakes it in time (docs/limits.md): the rear-end
+    // conflict of the paper's Fig. 4 does not arise in the native simulator.
+    assert!(
+        closest >= SEVERE_TTC_S,
+        "closest follower's time-to-collision {closest} s"
     );
 }
