@@ -8,6 +8,7 @@
 
 use predict::Point;
 
+use super::encroachment::SAME_WAY_RAD;
 use crate::monitor::AgentPrediction;
 use sim::frame::{AgentState, Size};
 
@@ -88,6 +89,12 @@ impl Corridor {
         (delta.x_m * self.forward.x_m + delta.y_m * self.forward.y_m) / dt_s
     }
 
+    /// Whether `agent` heads the corridor's way, within [`SAME_WAY_RAD`].
+    fn heads_along(&self, agent: &AgentState) -> bool {
+        agent.heading_rad.cos() * self.forward.x_m + agent.heading_rad.sin() * self.forward.y_m
+            > SAME_WAY_RAD.cos()
+    }
+
     /// Speed of `agent` projected on the corridor.
     pub fn speed_of(&self, agent: &AgentState) -> f64 {
         agent.speed_mps
@@ -110,8 +117,9 @@ pub type GapAndSpeed = (f64, f64);
 
 /// The nearest perceived agents on the ego's line of travel, each as `(gap, speed
 /// along the corridor)`: the leader in the corridor ahead, and the follower in
-/// its extension behind the ego (as long and as wide), the car that would run
-/// into it if it braked.
+/// its extension behind the ego (as long and as wide) heading the ego's way
+/// (within [`SAME_WAY_RAD`]; a car crossing that line behind a turning ego
+/// follows nobody), the car that would run into it if it braked.
 pub fn leader_and_follower(
     corridor: &Corridor,
     others: impl Iterator<Item = (AgentState, Size)>,
@@ -124,8 +132,10 @@ pub fn leader_and_follower(
         }
         let (nearest, gap) = if s > 0.0 {
             (&mut leader, corridor.bumper_gap(s, size))
-        } else {
+        } else if corridor.heads_along(&a) {
             (&mut follower, corridor.bumper_gap(-s, size))
+        } else {
+            continue;
         };
         if nearest.is_none_or(|(g, _)| gap < g) {
             *nearest = Some((gap, corridor.speed_of(&a)));
@@ -207,16 +217,23 @@ mod tests {
         (a, CAR)
     }
 
+    fn crossing(id: u32, x_m: f64, y_m: f64, speed_mps: f64) -> (AgentState, Size) {
+        let (mut a, size) = car(id, x_m, y_m, speed_mps);
+        a.heading_rad = std::f64::consts::FRAC_PI_2;
+        (a, size)
+    }
+
     #[test]
     fn the_follower_is_the_nearest_car_behind_on_the_ego_s_line() {
         let (ego, _) = car(0, 100.0, 0.0, 20.0);
         let corridor = Corridor::ahead(&ego, CAR, 80.0, 0.3);
         let others = [
-            car(1, 130.0, 0.0, 18.0), // ahead: the leader, not a follower
-            car(2, 90.0, 3.5, 25.0),  // behind, in the next lane
-            car(3, 80.0, 0.4, 24.0),  // behind, slightly off the centre line
-            car(4, 60.0, 0.0, 30.0),  // behind it
-            car(5, 10.0, 0.0, 40.0),  // beyond the corridor's length
+            car(1, 130.0, 0.0, 18.0),    // ahead: the leader, not a follower
+            car(2, 90.0, 3.5, 25.0),     // behind, in the next lane
+            car(3, 80.0, 0.4, 24.0),     // behind, slightly off the centre line
+            car(4, 60.0, 0.0, 30.0),     // behind it
+            car(5, 10.0, 0.0, 40.0),     // beyond the corridor's length
+            crossing(6, 92.0, 0.0, 9.0), // behind, but crossing the ego's line
         ];
         let (leader, follower) = leader_and_follower(&corridor, others.into_iter());
         let (gap, speed) = follower.unwrap();
