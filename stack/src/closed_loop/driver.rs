@@ -8,7 +8,7 @@
 
 use predict::Point;
 
-use super::encroachment::SAME_WAY_RAD;
+use super::encroachment::same_way;
 use crate::monitor::AgentPrediction;
 use sim::frame::{AgentState, Size};
 
@@ -51,6 +51,7 @@ impl Idm {
 #[derive(Debug, Clone, Copy)]
 pub struct Corridor {
     origin: Point,
+    heading_rad: f64,
     forward: Point,
     half_width_m: f64,
     length_m: f64,
@@ -63,6 +64,7 @@ impl Corridor {
     pub fn ahead(ego: &AgentState, size: Size, length_m: f64, margin_m: f64) -> Self {
         Self {
             origin: Point::new(ego.x_m, ego.y_m),
+            heading_rad: ego.heading_rad,
             forward: Point::new(ego.heading_rad.cos(), ego.heading_rad.sin()),
             half_width_m: size.width_m / 2.0 + margin_m,
             length_m,
@@ -89,12 +91,6 @@ impl Corridor {
         (delta.x_m * self.forward.x_m + delta.y_m * self.forward.y_m) / dt_s
     }
 
-    /// Whether `agent` heads the corridor's way, within [`SAME_WAY_RAD`].
-    fn heads_along(&self, agent: &AgentState) -> bool {
-        agent.heading_rad.cos() * self.forward.x_m + agent.heading_rad.sin() * self.forward.y_m
-            > SAME_WAY_RAD.cos()
-    }
-
     /// Speed of `agent` projected on the corridor.
     pub fn speed_of(&self, agent: &AgentState) -> f64 {
         agent.speed_mps
@@ -118,8 +114,9 @@ pub type GapAndSpeed = (f64, f64);
 /// The nearest perceived agents on the ego's line of travel, each as `(gap, speed
 /// along the corridor)`: the leader in the corridor ahead, and the follower in
 /// its extension behind the ego (as long and as wide) heading the ego's way
-/// (within [`SAME_WAY_RAD`]; a car crossing that line behind a turning ego
-/// follows nobody), the car that would run into it if it braked.
+/// (within [`SAME_WAY_RAD`](super::encroachment::SAME_WAY_RAD); a car crossing
+/// that line behind a turning ego follows nobody), the car that would run into it
+/// if it braked.
 pub fn leader_and_follower(
     corridor: &Corridor,
     others: impl Iterator<Item = (AgentState, Size)>,
@@ -132,7 +129,7 @@ pub fn leader_and_follower(
         }
         let (nearest, gap) = if s > 0.0 {
             (&mut leader, corridor.bumper_gap(s, size))
-        } else if corridor.heads_along(&a) {
+        } else if same_way(corridor.heading_rad, a.heading_rad) {
             (&mut follower, corridor.bumper_gap(-s, size))
         } else {
             continue;

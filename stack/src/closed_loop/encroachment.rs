@@ -100,7 +100,7 @@ impl Encroachments {
 }
 
 /// Whether two headings differ by less than [`SAME_WAY_RAD`].
-fn same_way(a: f64, b: f64) -> bool {
+pub(super) fn same_way(a: f64, b: f64) -> bool {
     let d = (a - b).rem_euclid(std::f64::consts::TAU);
     d.min(std::f64::consts::TAU - d) < SAME_WAY_RAD
 }

@@ -32,7 +32,7 @@ pub(super) struct Scene<'a> {
     /// The nearest perceived `(gap, speed along the corridor)` in it.
     pub(super) perceived: Option<(f64, f64)>,
     /// The nearest `(gap, speed along the corridor)` behind the ego, in the
-    /// corridor's extension backwards.
+    /// corridor's extension backwards and heading the ego's way.
     pub(super) follower: Option<(f64, f64)>,
     /// The intersection ahead, when the backend knows it and the automated
     /// driver drives.
