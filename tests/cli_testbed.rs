@@ -209,6 +209,7 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     // The figure shows every closed-loop group.
     let svg = std::fs::read_to_string(reference.join("outcomes.svg")).unwrap();
     assert!(svg.contains("runs with a collision, per handover policy"));
+    assert!(svg.contains("runs with a follower&apos;s time-to-collision below 1.5 s"));
     assert_eq!(
         std::fs::read_to_string(reference.join("summary.csv"))
             .unwrap()

@@ -42,6 +42,8 @@ fn group(label: String, rows: &[&Row]) -> Option<OutcomeGroup> {
     }
     let n = runs.len() as u64;
     let p = paired_outcomes(&runs, BOOTSTRAP_SEED);
+    let rear: Vec<Paired> = closed.iter().filter_map(|r| r.rear_conflicts()).collect();
+    let rear = paired_outcomes(&rear, BOOTSTRAP_SEED);
     let difference = |d: &stack::paired::PairedDifference| Interval {
         value: d.difference,
         lo: d.ci95.0,
@@ -77,6 +79,11 @@ fn group(label: String, rows: &[&Row]) -> Option<OutcomeGroup> {
         ],
         false_per_hour,
         severe_ttc: [severe(0), severe(1), severe(2)],
+        rear_conflicts: rear.with_collision.map(|k| share(k, n)),
+        rear_differences: [
+            difference(&rear.monitor_vs_none),
+            difference(&rear.oracle_vs_none),
+        ],
     })
 }
 

@@ -68,6 +68,15 @@ pub(super) struct Severity {
 }
 
 impl Row {
+    /// Whether a follower's time-to-collision with the ego fell below 1.5 s, under
+    /// the monitor's handover, none and the oracle's (`None` open loop): the
+    /// rear-end conflicts the summary pairs and the outcome figure shows.
+    pub(super) fn rear_conflicts(&self) -> Option<stack::paired::Paired> {
+        let severe = stack::closed_loop::SEVERE_TTC_S;
+        self.severity
+            .map(|s| s.map(|p| p.min_rear_ttc_s.is_some_and(|t| t < severe)))
+    }
+
     /// Hours of in-distribution listening: from the settling time to the onset
     /// (or the end), or to a false handover, which ends listening.
     pub(super) fn listening_hours(&self) -> f64 {

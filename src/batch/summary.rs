@@ -68,10 +68,7 @@ fn paired_rear_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row
         groups,
         &intro,
         &format!("runs with a follower's TTC below {severe} s monitor / none / oracle"),
-        |r| {
-            r.severity
-                .map(|s| [0, 1, 2].map(|i| s[i].min_rear_ttc_s.is_some_and(|t| t < severe)))
-        },
+        Row::rear_conflicts,
     )
 }
 

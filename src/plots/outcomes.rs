@@ -1,7 +1,9 @@
 //! The batch figure of paired outcomes: per group of closed-loop runs, the share
 //! of runs with a collision under each handover policy, the paired differences
-//! against no handover, false handovers per hour of listening, and the share of
-//! runs whose time-to-collision fell below 1.5 s, each with its 95 % interval.
+//! against no handover, false handovers per hour of listening, the share of runs
+//! whose time-to-collision with the leader fell below 1.5 s, and the same share
+//! and its paired change for the nearest follower (rear-end conflicts), each with
+//! its 95 % interval.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -32,15 +34,23 @@ pub struct OutcomeGroup {
     pub false_per_hour: Option<Interval>,
     /// Share of runs with a time-to-collision below 1.5 s, per policy (Wilson).
     pub severe_ttc: [Interval; 3],
+    /// Share of runs with a follower's time-to-collision below 1.5 s, per policy
+    /// (Wilson).
+    pub rear_conflicts: [Interval; 3],
+    /// Paired change of that share: monitor − never, oracle − never (bootstrap).
+    pub rear_differences: [Interval; 2],
 }
 
-/// The figure: four panels, the groups along x.
+/// The figure: six panels, the groups along x.
 pub struct OutcomesFigure {
     /// One per group, in order.
     pub groups: Vec<OutcomeGroup>,
 }
 
 const POLICIES: [&str; 3] = ["monitor", "never", "oracle"];
+
+/// The share of a panel's data range added above it for the legend.
+const LEGEND_ROOM: f64 = 0.35;
 const DIFFERENCES: [&str; 2] = ["monitor − never", "oracle − never"];
 
 impl OutcomesFigure {
@@ -61,6 +71,8 @@ impl OutcomesFigure {
                 .flat_map(|i| [i.lo, i.hi, i.value])
         });
         let (lo, hi) = span(all.chain([0.0]));
+        // Room above the data for the legend, which would hide points there.
+        let hi = hi + LEGEND_ROOM * (hi - lo);
         let n = self.groups.len().max(1);
         let mut chart = ChartBuilder::on(area)
             .caption(title, ("sans-serif", 16))
@@ -119,7 +131,7 @@ impl OutcomesFigure {
 
 impl Figure for OutcomesFigure {
     fn size(&self) -> (u32, u32) {
-        (1400, 900)
+        (2000, 900)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
@@ -130,7 +142,7 @@ impl Figure for OutcomesFigure {
                 ("sans-serif", 20),
             )
             .map_err(plot_err)?;
-        let areas = root.split_evenly((2, 2));
+        let areas = root.split_evenly((2, 3));
         self.panel(
             &areas[0],
             "runs with a collision, per handover policy (Wilson)",
@@ -162,6 +174,22 @@ impl Figure for OutcomesFigure {
             &POLICIES,
             &|g, s| Some(g.severe_ttc[s]),
             false,
+        )?;
+        self.panel(
+            &areas[4],
+            "runs with a follower's time-to-collision below 1.5 s (Wilson)",
+            "share of runs",
+            &POLICIES,
+            &|g, s| Some(g.rear_conflicts[s]),
+            false,
+        )?;
+        self.panel(
+            &areas[5],
+            "change in that share against no handover, paired (bootstrap)",
+            "difference of shares",
+            &DIFFERENCES,
+            &|g, s| Some(g.rear_differences[s]),
+            true,
         )
     }
 }

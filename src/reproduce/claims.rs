@@ -688,6 +688,11 @@ fn simulated(stacks: &[StackReport]) -> Vec<Claim> {
     let hard_brakes = no_more_harm(stacks, "runs with more hard brakes under one policy", |l| {
         l.hard_brakes_discordant
     });
+    let rear_conflicts = no_more_harm(
+        stacks,
+        "runs with a rear-end conflict under one policy only",
+        |l| l.rear_conflicts_discordant,
+    );
     vec![
         claim(
             Spec {
@@ -733,6 +738,15 @@ fn simulated(stacks: &[StackReport]) -> Vec<Claim> {
                 guaranteed: false,
             },
             hard_brakes,
+        ),
+        claim(
+            Spec {
+                id: "handover-no-more-rear-end-conflicts",
+                source: "Fig. 4 (its hazard)",
+                statement: "Handing over on CUSUM Mix's alarm gives no more runs in which a follower's time-to-collision with the ego falls below 1.5 s than never handing over (no excess at p < 0.05, exact McNemar test on the paired runs).",
+                guaranteed: false,
+            },
+            rear_conflicts,
         ),
     ]
 }

@@ -250,14 +250,15 @@ fn metric_section(s: &mut String, r: &Report, st: &StackReport, m: &MetricReport
             .to_owned()
     } else {
         format!(
-            "over {} runs of `{}` (collisions / hard brakes / false handovers): {}",
+            "over {} runs of `{}` (collisions / hard brakes / runs with a follower's \
+             time-to-collision below 1.5 s / false handovers): {}",
             l.runs,
             l.scenario,
             l.outcomes
                 .iter()
                 .map(|o| format!(
-                    "{} {}/{}/{}",
-                    o.policy, o.collisions, o.hard_brakes, o.false_handovers
+                    "{} {}/{}/{}/{}",
+                    o.policy, o.collisions, o.hard_brakes, o.rear_conflicts, o.false_handovers
                 ))
                 .collect::<Vec<_>>()
                 .join(", ")

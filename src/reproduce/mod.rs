@@ -463,15 +463,18 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
                 .iter()
                 .flat_map(|r| r.outcomes.iter().filter(|o| o.handover == policy));
             let (mut collisions, mut hard_brakes, mut false_handovers) = (0, 0, 0);
+            let mut rear_conflicts = 0;
             for o in runs {
                 collisions += o.collisions;
                 hard_brakes += o.hard_brakes;
+                rear_conflicts += usize::from(o.rear_conflict());
                 false_handovers += usize::from(o.false_handover);
             }
             PolicyOutcome {
                 policy,
                 collisions,
                 hard_brakes,
+                rear_conflicts,
                 false_handovers,
             }
         })
@@ -497,6 +500,7 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
     };
     let collisions_discordant = paired(|a, b| a.collisions > 0 && b.collisions == 0);
     let hard_brakes_discordant = paired(|a, b| a.hard_brakes > b.hard_brakes);
+    let rear_conflicts_discordant = paired(|a, b| a.rear_conflict() && !b.rear_conflict());
     LoopReport {
         open_loop,
         scenario: ood.name().to_owned(),
@@ -507,6 +511,7 @@ fn loop_report(loops: &LoopRuns, ood: &Scenario) -> LoopReport {
         outcomes,
         collisions_discordant,
         hard_brakes_discordant,
+        rear_conflicts_discordant,
         fig8_ood: (first.and_then(|r| r.onset_s), first.and_then(mix)),
         fig8_id_alarm_s: mix(&loops.id),
     }

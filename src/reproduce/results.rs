@@ -96,6 +96,9 @@ pub struct LoopReport {
     /// Runs with more hard brakes with the monitor's handover than without it,
     /// and with fewer (`None` open loop).
     pub hard_brakes_discordant: Option<(u64, u64)>,
+    /// Runs with a rear-end conflict with the monitor's handover and none
+    /// without it, and the reverse (`None` open loop).
+    pub rear_conflicts_discordant: Option<(u64, u64)>,
     /// The first OOD run's W_t of CUSUM Mix: `(onset s, alarm s)` (Fig. 8a).
     pub fig8_ood: (Option<f64>, Option<f64>),
     /// The ID run's first Mix alarm, if any (Fig. 8b).
@@ -128,6 +131,9 @@ pub struct PolicyOutcome {
     pub collisions: u32,
     /// Hard brakes.
     pub hard_brakes: u32,
+    /// Runs in which a follower's time-to-collision with the ego fell below
+    /// 1.5 s (rear-end conflicts).
+    pub rear_conflicts: usize,
     /// Runs whose handover came before the onset.
     pub false_handovers: usize,
 }

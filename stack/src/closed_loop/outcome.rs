@@ -79,6 +79,14 @@ pub struct Outcome {
     pub duration_s: f64,
 }
 
+impl Outcome {
+    /// Whether a follower's time-to-collision with the ego fell below 1.5 s
+    /// ([`SEVERE_TTC_S`](super::SEVERE_TTC_S)): a rear-end conflict.
+    pub fn rear_conflict(&self) -> bool {
+        self.min_rear_ttc_s.is_some_and(|t| t < super::SEVERE_TTC_S)
+    }
+}
+
 /// The least time from the onset to the hazard in which a timely alarm can
 /// still matter: the scoring lag (6 frames of 0.5 s), a 2.5 s takeover and as
 /// long again for the detector's delay.
