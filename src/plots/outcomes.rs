@@ -48,10 +48,10 @@ pub struct OutcomesFigure {
 }
 
 const POLICIES: [&str; 3] = ["monitor", "never", "oracle"];
+const DIFFERENCES: [&str; 2] = ["monitor − never", "oracle − never"];
 
 /// The share of a panel's data range added above it for the legend.
 const LEGEND_ROOM: f64 = 0.35;
-const DIFFERENCES: [&str; 2] = ["monitor − never", "oracle − never"];
 
 impl OutcomesFigure {
     /// One panel: for each series (policy), a point and its interval per group,

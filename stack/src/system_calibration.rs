@@ -276,7 +276,6 @@ pub fn envelopes(
                     loop_config,
                     &mut recorder,
                 )
-                .map(|_| ())
             } else {
                 open_loop(world.as_mut(), &seeded, &mut monitor, &mut recorder)
             };

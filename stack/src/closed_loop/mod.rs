@@ -59,7 +59,9 @@ pub fn closed_loop<B: TrafficBackend + ?Sized>(
 
 /// Runs `scenario` as [`closed_loop`] does without a handover, but only until
 /// its onset: the in-distribution part of a scenario with a derived onset
-/// (all of a scenario without one).
+/// (all of a scenario without one), for what the monitor reports to `recorder`.
+/// It measures no outcome: no contact, time-to-collision or hard brake is
+/// counted or reported.
 ///
 /// # Errors
 /// As [`closed_loop`].
@@ -69,11 +71,13 @@ pub fn closed_loop_in_distribution<B: TrafficBackend + ?Sized>(
     monitor: &mut Monitor<'_>,
     config: &LoopConfig,
     recorder: &mut dyn Recorder,
-) -> Result<Outcome, LoopError> {
+) -> Result<(), LoopError> {
     let simulated = simulated_or_refuse(backend, scenario)?;
-    let mut policy = ClosedLoop::new(scenario, simulated, Handover::Never, config).until_onset();
+    let mut policy = ClosedLoop::new(scenario, simulated, Handover::Never, config)
+        .until_onset()
+        .unmeasured();
     stepping::run(backend, scenario, monitor, &mut policy, recorder)?;
-    Ok(policy.outcome())
+    Ok(())
 }
 
 /// The simulated world of `scenario`, or the refusal of a replay.

@@ -32,6 +32,8 @@ pub(super) struct ClosedLoop {
     measures: Measures,
     /// Whether the run ends at the onset.
     until_onset: bool,
+    /// Whether the run measures its outcome (a calibration run does not).
+    measured: bool,
     /// The monitor's first warning.
     warning_s: Option<f64>,
     /// Time driven cautiously so far.
@@ -70,6 +72,7 @@ impl ClosedLoop {
                 sim::network::junction_half_size_m(&simulated.road),
             ),
             until_onset: false,
+            measured: true,
             warning_s: None,
             cautious_s: 0.0,
             step_s,
@@ -80,6 +83,16 @@ impl ClosedLoop {
     pub(super) fn until_onset(self) -> Self {
         Self {
             until_onset: true,
+            ..self
+        }
+    }
+
+    /// The same run, measuring no outcome: contacts, times-to-collision,
+    /// encroachments and hard brakes are left uncounted (a calibration run
+    /// keeps only what the monitor reports, and they were a seventh of its time).
+    pub(super) fn unmeasured(self) -> Self {
+        Self {
+            measured: false,
             ..self
         }
     }
@@ -177,7 +190,9 @@ impl Policy for ClosedLoop {
             _ => self.measures.last_accel_mps2(),
         };
         recorder.control(scene.time_s, control, accel);
-        self.measures.observe(&scene, recorder);
+        if self.measured {
+            self.measures.observe(&scene, recorder);
+        }
         Ok(Some(command))
     }
 }
