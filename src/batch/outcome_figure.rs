@@ -53,10 +53,7 @@ fn group(label: String, rows: &[&Row]) -> Option<OutcomeGroup> {
         let k = closed
             .iter()
             .filter_map(|r| r.severity)
-            .filter(|s| {
-                s[i].min_ttc_s
-                    .is_some_and(|t| t < stack::closed_loop::SEVERE_TTC_S)
-            })
+            .filter(|s| stack::closed_loop::below_severe(s[i].min_ttc_s))
             .count() as u64;
         share(k, n)
     };

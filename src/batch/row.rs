@@ -72,9 +72,8 @@ impl Row {
     /// the monitor's handover, none and the oracle's (`None` open loop): the
     /// rear-end conflicts the summary pairs and the outcome figure shows.
     pub(super) fn rear_conflicts(&self) -> Option<stack::paired::Paired> {
-        let severe = stack::closed_loop::SEVERE_TTC_S;
         self.severity
-            .map(|s| s.map(|p| p.min_rear_ttc_s.is_some_and(|t| t < severe)))
+            .map(|s| s.map(|p| stack::closed_loop::below_severe(p.min_rear_ttc_s)))
     }
 
     /// Hours of in-distribution listening: from the settling time to the onset

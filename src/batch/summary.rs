@@ -153,7 +153,7 @@ fn severity_table(parameters: &[String], groups: &BTreeMap<GroupKey, Vec<&Row>>)
         let count = |pick: fn(&Severity) -> Option<f64>| -> String {
             per_policy(&|i| {
                 runs.iter()
-                    .filter(|r| pick(&r[i]).is_some_and(|v| v < severe))
+                    .filter(|r| stack::closed_loop::below_severe(pick(&r[i])))
                     .count()
                     .to_string()
             })

@@ -15,6 +15,13 @@ use crate::record::{Event, Recorder};
 /// of traffic-conflict studies).
 pub const SEVERE_TTC_S: f64 = 1.5;
 
+/// Whether a run's smallest time-to-collision (or post-encroachment time, held
+/// to the same critical value) fell below [`SEVERE_TTC_S`]; `None`, never
+/// measured, did not.
+pub fn below_severe(smallest_s: Option<f64>) -> bool {
+    smallest_s.is_some_and(|t| t < SEVERE_TTC_S)
+}
+
 /// Time-to-collision of one pair of bodies on a line, as the run goes.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Ttc {
@@ -147,6 +154,13 @@ impl Measures {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_a_measured_value_under_the_critical_one_is_severe() {
+        assert!(below_severe(Some(1.49)));
+        assert!(!below_severe(Some(SEVERE_TTC_S)));
+        assert!(!below_severe(None));
+    }
 
     #[test]
     fn time_to_collision_counts_only_a_pair_closing_in() {

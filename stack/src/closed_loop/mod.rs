@@ -35,7 +35,7 @@ use policy::ClosedLoop;
 pub use crate::control::{Control, Handover};
 pub use crate::stepping::LoopError;
 pub use config::{Caution, LoopConfig};
-pub use measures::SEVERE_TTC_S;
+pub use measures::{SEVERE_TTC_S, below_severe};
 pub use outcome::{HAZARD_LEAD_S, Outcome, before_onset};
 
 /// Runs `scenario` on `backend` in closed loop with `monitor` and the `handover`

@@ -83,7 +83,7 @@ impl Outcome {
     /// Whether a follower's time-to-collision with the ego fell below 1.5 s
     /// ([`SEVERE_TTC_S`](super::SEVERE_TTC_S)): a rear-end conflict.
     pub fn rear_conflict(&self) -> bool {
-        self.min_rear_ttc_s.is_some_and(|t| t < super::SEVERE_TTC_S)
+        super::below_severe(self.min_rear_ttc_s)
     }
 }
 
