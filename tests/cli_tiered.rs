@@ -158,7 +158,7 @@ fn a_batch_with_a_warning_summarises_the_tiered_runs_beside_the_plain_ones() {
         .lines()
         .find(|l| l.starts_with("| intersection-ood | cv | mix | 3 |"))
         .unwrap_or_else(|| panic!("no row of the group:\n{table}"));
-    assert_eq!(row.matches('|').count(), 13, "{row}");
+    assert_eq!(row.matches('|').count(), 15, "{row}");
     // summary.csv and runs.csv carry the tiered runs, one per seed.
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     let mut lines = csv.lines();

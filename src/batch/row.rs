@@ -50,6 +50,8 @@ pub(super) struct TieredRun {
     pub(super) cautious_s: f64,
     /// Distance driven, tiered and plain.
     pub(super) distance_m: (f64, f64),
+    /// Whether a follower's time-to-collision with the ego fell below 1.5 s.
+    pub(super) rear_conflict: bool,
 }
 
 /// How close one closed-loop run came to a collision.
@@ -140,6 +142,7 @@ impl Row {
                 t.distance_m,
                 policy(Handover::Monitor).map_or(0.0, |m| m.distance_m),
             ),
+            rear_conflict: stack::closed_loop::below_severe(t.min_rear_ttc_s),
         });
         let hazard_lead_s = v
             .outcomes

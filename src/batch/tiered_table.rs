@@ -1,7 +1,8 @@
 //! The tiered-alarms table of `summary.md`: per group of a batch run with a
 //! warning threshold, the warnings (at or after the onset, and false ones per
 //! hour of listening), what caution cost (time cautious, distance driven), and
-//! the tiered policy's collisions against the plain monitor's, run by run.
+//! the tiered policy's collisions and rear-end conflicts against the plain
+//! monitor's, run by run.
 
 use std::collections::BTreeMap;
 
@@ -31,8 +32,10 @@ pub(super) fn tiered_table(
          against the plain run's, runs with a collision under each and the tiered policy \
          against the plain one (the change in the share of runs with a collision, its \
          bootstrap 95 % interval, the exact McNemar p-value, and the discordant runs only \
-         tiered / only plain), and the share of the oracle's benefit each recovers (with its \
-         bootstrap 95 % interval when the oracle's benefit holds in 95 % of the resamples).\n\n",
+         tiered / only plain), the share of the oracle's benefit each recovers (with its \
+         bootstrap 95 % interval when the oracle's benefit holds in 95 % of the resamples), \
+         and the runs in which the nearest follower's time-to-collision with the ego fell \
+         below 1.5 s under each, compared in the same way.\n\n",
     );
     md.push_str(&table_head(
         parameters,
@@ -46,6 +49,8 @@ pub(super) fn tiered_table(
             "runs with a collision plain / tiered",
             "tiered − plain",
             "share of the oracle's benefit plain / tiered",
+            "runs with a follower's TTC below 1.5 s plain / tiered",
+            "tiered − plain (follower's TTC)",
         ],
     ));
     for (key, rs) in groups {
@@ -97,9 +102,17 @@ pub(super) fn tiered_table(
         );
         let pairs: Vec<[bool; 2]> = collided.iter().map(|&(c, t)| [t, c[0]]).collect();
         let d = paired_difference(&pairs, BOOTSTRAP_SEED);
+        // Rear-end conflicts: tiered against the plain monitor's run.
+        let rear: Vec<[bool; 2]> = runs
+            .iter()
+            .filter_map(|(r, t, _)| Some([t.rear_conflict, r.rear_conflicts()?[0]]))
+            .collect();
+        let rear_d = paired_difference(&rear, BOOTSTRAP_SEED);
+        let count = |k: usize| rear.iter().filter(|p| p[k]).count();
         md.push_str(&row_start(parameters, key));
         md.push_str(&format!(
-            "| {n} | {} | {} | {rate} | {cautious:.1} | {distance} | {} / {} | {} | {} / {} |\n",
+            "| {n} | {} | {} | {rate} | {cautious:.1} | {distance} | {} / {} | {} | {} / {} \
+             | {} / {} | {} |\n",
             delays.len(),
             quantile(&delays, 0.5).map_or_else(|| "–".to_owned(), |x| format!("{x:.1}")),
             plain.with_collision[0],
@@ -107,6 +120,9 @@ pub(super) fn tiered_table(
             difference_cell(&d),
             share_cell(&plain),
             share_cell(&tiered),
+            count(1),
+            count(0),
+            difference_cell(&rear_d),
         ));
     }
     md
@@ -134,6 +150,7 @@ mod tests {
             onset_s: r.onset_s,
             cautious_s: warning_s.map_or(0.0, |w| r.duration_s - w),
             distance_m: (900.0, 1000.0),
+            rear_conflict: false,
         });
         r
     }
@@ -143,12 +160,18 @@ mod tests {
         // Four runs (onset at 30 s of 60, listening from 10 s): two warned after
         // the onset, one falsely at 20 s, one never. Plain collides in three,
         // tiered in one of those.
-        let rows = [
+        let mut rows = [
             row(1, true, false, Some(32.0)),
             row(2, true, false, Some(36.0)),
             row(3, true, true, Some(20.0)),
             row(4, false, false, None),
         ];
+        // A follower closes in on the plain run of seed 1 and on the tiered runs
+        // of seeds 1 and 3.
+        rows[0].severity.as_mut().unwrap()[0].min_rear_ttc_s = Some(1.2);
+        for k in [0, 2] {
+            rows[k].tiered.as_mut().unwrap().rear_conflict = true;
+        }
         let mut groups: BTreeMap<GroupKey, Vec<&Row>> = BTreeMap::new();
         groups.insert(
             (vec![], "junction".into(), "cv".into(), "mix".into()),
@@ -175,9 +198,12 @@ mod tests {
         // None collides in 4, the oracle in 0: plain recovers 25 %, tiered 75 %;
         // every resample keeps the oracle's benefit, so both have an interval.
         assert!(
-            line.ends_with("| 25 % (0 to 75 %) / 75 % (25 to 100 %) |"),
+            line.contains("| 25 % (0 to 75 %) / 75 % (25 to 100 %) |"),
             "{line}"
         );
+        // Rear-end conflicts: 1 plain, 2 tiered; only tiered in one run (seed 3).
+        assert!(line.contains("| 1 / 2 | +0.250 ("), "{line}");
+        assert!(line.ends_with("p = 1.000 (1 / 0) |"), "{line}");
         // Without a tiered run there is no table.
         let plain = test_row("junction", "cv", Some([(0, 0); 3]));
         let mut without: BTreeMap<GroupKey, Vec<&Row>> = BTreeMap::new();
