@@ -3,7 +3,7 @@
 //! duration is drawn per manoeuvre; a small random acceleration (AR(1) in time)
 //! stands for what car-following models leave out.
 
-use crate::check::{Check, non_negative, positive};
+use crate::check::{Check, non_negative, one_of, positive};
 use crate::spec::DriverSpec;
 use crate::spread::Spread;
 
@@ -26,9 +26,36 @@ pub struct DriverParams {
     pub safe_decel_mps2: f64,
     /// Duration of a normal lane change.
     pub lane_change_s: f64,
-    /// Reaction time: the driver sees how fast the vehicle ahead goes this late
-    /// (the gap it sees at once); 0: at once.
+    /// Reaction time: the driver sees the vehicle ahead this late (its speed, or
+    /// its speed and the gap, as the population's [`ReactionLag`] says); 0: at
+    /// once.
     pub reaction_s: f64,
+}
+
+/// What a driver's reaction time delays, for the whole population.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ReactionLag {
+    /// The leader's speed is seen one reaction time late, the gap at once: a
+    /// shrinking gap is braked for at once.
+    #[default]
+    Speed,
+    /// The gap and the leader's speed are both seen one reaction time late, and
+    /// the driver carries the gap it saw forward by the approach rate it saw
+    /// (the anticipation of Treiber, Kesting and Helbing's human driver model,
+    /// Physica A 360, 2006): steady following is unchanged, but a sudden brake
+    /// ahead goes unanswered for the whole reaction time. The native simulator
+    /// only; SUMO and highway-env keep their own car following.
+    GapAndSpeed,
+}
+
+impl ReactionLag {
+    /// Name as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ReactionLag::Speed => "speed",
+            ReactionLag::GapAndSpeed => "gap-and-speed",
+        }
+    }
 }
 
 /// The driver population of a scenario's background traffic.
@@ -52,6 +79,8 @@ pub struct DriverModel {
     pub lane_change_s: Spread,
     /// Reaction time, per driver.
     pub reaction_s: Spread,
+    /// What the reaction time delays.
+    pub reaction_lag: ReactionLag,
     /// Standard deviation of the random acceleration added to every background
     /// driver's (0: none).
     pub accel_noise_mps2: f64,
@@ -136,6 +165,14 @@ pub(crate) fn drivers(d: &DriverSpec) -> Check<DriverModel> {
         safe_decel_mps2: spread("safe_decel_mps2", d.safe_decel_mps2, 4.0, pos, inf)?,
         lane_change_s: spread("lane_change_s", d.lane_change_s, 3.0, pos, inf)?,
         reaction_s: spread("reaction_s", d.reaction_s, 0.0, 0.0, MAX_REACTION_S)?,
+        reaction_lag: match &d.reaction_lag {
+            Some(name) => one_of(
+                "traffic.driver.reaction_lag",
+                name,
+                &[ReactionLag::Speed, ReactionLag::GapAndSpeed].map(|l| (l.name(), l)),
+            )?,
+            None => ReactionLag::Speed,
+        },
         accel_noise_mps2: non_negative(
             "traffic.driver.accel_noise_mps2",
             d.accel_noise_mps2.unwrap_or(0.0),

@@ -242,6 +242,8 @@ pub struct DriverSpec {
     pub lane_change_s: Option<Spread>,
     /// Reaction time.
     pub reaction_s: Option<Spread>,
+    /// What the reaction time delays: `speed` or `gap-and-speed`.
+    pub reaction_lag: Option<String>,
     /// Standard deviation of the random acceleration.
     pub accel_noise_mps2: Option<f64>,
     /// Correlation time of the random acceleration.

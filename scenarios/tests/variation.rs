@@ -1,7 +1,7 @@
 //! `[perception]` and the driver population of `[traffic.driver]`: values read,
 //! defaults kept, bad values named.
 
-use scenarios::{Perception, Scenario, ScoreAgainst, Spread, builtin};
+use scenarios::{Perception, ReactionLag, Scenario, ScoreAgainst, Spread, builtin};
 
 /// A small simulated scenario; the cases below append tables to it.
 const BASE: &str = r#"[scenario]
@@ -50,6 +50,21 @@ fn without_the_tables_perception_is_exact_and_drivers_are_alike() {
     assert!(t.drivers.is_uniform());
     assert_eq!(t.driver, t.drivers.central());
     assert_eq!(t.driver.time_headway_s, 1.5);
+    assert_eq!(t.drivers.reaction_lag, ReactionLag::Speed);
+}
+
+#[test]
+fn what_the_reaction_time_delays_is_read_and_a_bad_value_named() {
+    let s =
+        load("\n[traffic.driver]\nreaction_s = 1.0\nreaction_lag = \"gap-and-speed\"\n").unwrap();
+    let d = &s.simulated().unwrap().traffic.drivers;
+    assert_eq!(d.reaction_lag, ReactionLag::GapAndSpeed);
+    assert_eq!(d.reaction_lag.name(), "gap-and-speed");
+    refused(
+        "\n[traffic.driver]\nreaction_lag = \"gap\"\n",
+        "traffic.driver.reaction_lag",
+        "unknown value `gap`, expected one of `speed`, `gap-and-speed`",
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Reaction times: a driver sees how fast the vehicle ahead goes one reaction
-//! time late. Ordinary traffic stays free of collisions; a sudden stop ahead
-//! calls for harder braking, or ends in a rear-end collision.
+//! time late, and with `reaction_lag = "gap-and-speed"` the gap too. Ordinary
+//! traffic stays free of collisions; a sudden stop ahead calls for harder
+//! braking, or ends in a rear-end collision.
 
 mod support;
 
@@ -8,8 +9,15 @@ use sim::{EgoCommand, NativeBackend, TrafficBackend};
 use support::{assert_no_collisions, scenario};
 
 /// A single-lane road with the ego at 15 m/s and one placed follower 25 m behind,
-/// whose driver has the reaction time `reaction_s`.
+/// whose driver has the reaction time `reaction_s` and sees the leader's speed
+/// late.
 fn ego_and_follower(reaction_s: f64) -> String {
+    lagging(reaction_s, "speed")
+}
+
+/// [`ego_and_follower`] with the reaction time delaying `lag` (a
+/// `reaction_lag`).
+fn lagging(reaction_s: f64, lag: &str) -> String {
     format!(
         r#"
 [scenario]
@@ -28,6 +36,7 @@ vehicles = 0
 [traffic.driver]
 time_headway_s = 1.0
 reaction_s = {reaction_s}
+reaction_lag = "{lag}"
 [ego]
 lane = 0
 position_m = 200.0
@@ -48,15 +57,41 @@ target = 1
 /// The hardest braking of the follower, and the smallest bumper gap to the ego,
 /// after the ego (commanded) brakes at 8 m/s² from 15 m/s to a stop.
 fn phantom_stop(reaction_s: f64) -> (f64, f64) {
-    let s = scenario(&ego_and_follower(reaction_s));
-    let mut world = NativeBackend::from_scenario(&s).unwrap();
+    phantom_stop_in(&ego_and_follower(reaction_s))
+}
+
+/// [`phantom_stop`] in the scenario `text`.
+fn phantom_stop_in(text: &str) -> (f64, f64) {
+    let mut world = braking_ego(text);
+    braking_and_gap(&mut world, 1, 0)
+}
+
+/// The world of `text` after 5 s, its ego (commanded) braking at 8 m/s² from
+/// then on.
+fn braking_ego(text: &str) -> NativeBackend {
+    let mut world = NativeBackend::from_scenario(&scenario(text)).unwrap();
     for _ in 0..50 {
         world.step().unwrap();
     }
     world
         .command_ego(EgoCommand::Acceleration { accel_mps2: -8.0 })
         .unwrap();
-    braking_and_gap(&mut world, 1, 0)
+    world
+}
+
+/// Steps until the follower of [`braking_ego`] brakes harder than 1 m/s².
+fn steps_to_answer(text: &str) -> usize {
+    let mut world = braking_ego(text);
+    let mut previous = world.frame().agent(1).unwrap().speed_mps;
+    (1..=100)
+        .find(|_| {
+            world.step().unwrap();
+            let speed = world.frame().agent(1).unwrap().speed_mps;
+            let braking = (previous - speed) / 0.1 > 1.0;
+            previous = speed;
+            braking
+        })
+        .expect("the follower brakes")
 }
 
 /// Over the next 20 s: the hardest braking of `follower` and its smallest bumper
@@ -97,6 +132,45 @@ fn a_long_enough_reaction_time_ends_in_a_rear_end_collision() {
 }
 
 #[test]
+fn a_follower_that_sees_the_gap_late_too_answers_a_stop_no_sooner() {
+    let at_once = steps_to_answer(&lagging(0.0, "gap-and-speed"));
+    let whole = steps_to_answer(&lagging(1.0, "gap-and-speed"));
+    let speed_only = steps_to_answer(&lagging(1.0, "speed"));
+    // Seeing the ego's speed late already delays the answer by most of the
+    // reaction time (the gap shrinks slowly at first); seeing the gap late
+    // too leaves the whole of it unanswered.
+    assert!(at_once <= 6, "{at_once} steps");
+    assert!(whole >= at_once + 10, "{whole} against {at_once} steps");
+    assert!(whole >= speed_only, "{whole} against {speed_only} steps");
+    // Same headway: a reaction time the speed-only follower survives with a
+    // metre to spare ends in a rear-end collision.
+    let (_, gap_speed) = phantom_stop_in(&lagging(1.5, "speed"));
+    let (hardest, gap_whole) = phantom_stop_in(&lagging(1.5, "gap-and-speed"));
+    assert!(gap_speed > 0.5, "{gap_speed} m");
+    assert!(gap_whole < 0.0, "{gap_whole} m");
+    assert!(
+        (hardest - sim::idm::MAX_BRAKING_MPS2).abs() < 1e-9,
+        "braking is bounded: {hardest}"
+    );
+    // Following is about what it was: with the gap carried forward, the
+    // follower keeps the gap of the speed-only one to a few centimetres until
+    // the ego brakes.
+    let gap_before_braking = |lag: &str| {
+        let mut world = NativeBackend::from_scenario(&scenario(&lagging(1.0, lag))).unwrap();
+        for _ in 0..50 {
+            world.step().unwrap();
+        }
+        let f = world.frame();
+        f.agent(0).unwrap().x_m - f.agent(1).unwrap().x_m
+    };
+    let (a, b) = (
+        gap_before_braking("speed"),
+        gap_before_braking("gap-and-speed"),
+    );
+    assert!((a - b).abs() < 0.1, "{a} against {b} m");
+}
+
+#[test]
 fn the_ego_driven_by_the_simulator_sees_its_leader_with_the_commanded_delay() {
     let hardest = |reaction_s: f64| {
         let text = ego_and_follower(0.0).replace("position_m = 175.0", "position_m = 225.0")
@@ -130,7 +204,13 @@ fn world_deviation(text: &str) -> scenarios::Deviation {
 
 #[test]
 fn drivers_with_reaction_times_cross_a_busy_intersection_without_collisions() {
-    let s = scenario(
+    for lag in ["speed", "gap-and-speed"] {
+        busy_intersection_without_collisions(lag);
+    }
+}
+
+fn busy_intersection_without_collisions(lag: &str) {
+    let s = scenario(&format!(
         r#"
 [scenario]
 name = "busy"
@@ -146,11 +226,12 @@ arm_length_m = 150.0
 [traffic]
 vehicles = 16
 inflow_vph = 200.0
-desired_speed_mps = { mean = 12.0, std = 1.5 }
-turns = { left = 0.3, straight = 0.4, right = 0.3 }
+desired_speed_mps = {{ mean = 12.0, std = 1.5 }}
+turns = {{ left = 0.3, straight = 0.4, right = 0.3 }}
 [traffic.driver]
-time_headway_s = { min = 0.8, max = 2.2 }
-reaction_s = { min = 0.5, max = 1.2 }
+time_headway_s = {{ min = 0.8, max = 2.2 }}
+reaction_s = {{ min = 0.5, max = 1.2 }}
+reaction_lag = "{lag}"
 accel_noise_mps2 = 1.2
 accel_noise_s = 6.0
 [ego]
@@ -162,13 +243,16 @@ desired_speed_mps = 12.0
 turn = "left"
 [monitor]
 radius_m = 40.0
-"#,
-    );
+"#
+    ));
     let mut world = NativeBackend::from_scenario(&s).unwrap();
     assert_no_collisions(&mut world, 6_000, &[]);
-    assert!(world.stats().exited > 100, "{:?}", world.stats());
+    assert!(world.stats().exited > 100, "{lag}: {:?}", world.stats());
 }
 
+/// Seeing the gap late too (`gap-and-speed`) is not collision-free here: on
+/// this road's crowded traffic its drivers touched 7 times in the 600 s
+/// (docs/limits.md).
 #[test]
 fn drivers_with_reaction_times_keep_a_crowded_road_free_of_collisions() {
     let s = scenario(
@@ -191,6 +275,7 @@ desired_speed_mps = { mean = 26.0, std = 3.0 }
 [traffic.driver]
 time_headway_s = { min = 0.8, max = 2.2 }
 reaction_s = { min = 0.5, max = 1.2 }
+reaction_lag = "speed"
 accel_noise_mps2 = 1.2
 accel_noise_s = 6.0
 [ego]

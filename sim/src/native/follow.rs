@@ -3,7 +3,7 @@
 
 use rand::Rng;
 use rand_distr::StandardNormal;
-use scenarios::{DriverParams, EGO_ID};
+use scenarios::{DriverParams, EGO_ID, ReactionLag};
 
 use super::vehicle::history_len;
 use super::world::World;
@@ -85,18 +85,47 @@ impl World {
         count_behind(list, s, |j| self.vehicles[j].s_m)
     }
 
-    /// How fast vehicle `j` goes as the driver of vehicle `by` sees it: its
-    /// speed one reaction time of that driver ago (the gap it sees at once).
-    pub(crate) fn seen_speed(&self, j: usize, by: usize) -> f64 {
-        let observer = &self.vehicles[by];
+    /// Vehicle `j`, `gap_m` ahead of vehicle `by` now, as the driver of `by`
+    /// sees it, one reaction time of that driver late: its speed then, and the
+    /// gap now ([`ReactionLag::Speed`]) or the gap then carried forward by the
+    /// approach rate seen then ([`ReactionLag::GapAndSpeed`]).
+    pub(crate) fn seen(&self, j: usize, by: usize, gap_m: f64) -> Leader {
+        let (leader, observer) = (&self.vehicles[j], &self.vehicles[by]);
         let steps = if observer.id == EGO_ID {
             reaction_steps(observer.reaction_s(self.ego_command), self.step_s)
         } else {
             observer.reaction_steps
         };
-        match steps {
-            None => self.vehicles[j].speed_mps,
-            Some(steps) => self.vehicles[j].speed_steps_ago(steps),
+        let Some(steps) = steps else {
+            return Leader {
+                gap_m,
+                speed_mps: leader.speed_mps,
+            };
+        };
+        match self.traffic.drivers.reaction_lag {
+            ReactionLag::Speed => Leader {
+                gap_m,
+                speed_mps: leader.speed_steps_ago(steps),
+            },
+            ReactionLag::GapAndSpeed => {
+                // As far back as both histories reach.
+                let back = match (leader.history.reach(), observer.history.reach()) {
+                    (Some(a), Some(b)) => steps.min(a).min(b),
+                    _ => 0,
+                };
+                let then = |v: &super::vehicle::Vehicle| {
+                    v.history.steps_ago(back).unwrap_or_else(|| v.now())
+                };
+                let (lead, own) = (then(leader), then(observer));
+                // The gap then: what each has driven since, taken back.
+                let gap_then_m = gap_m - (leader.travelled_m - lead.travelled_m)
+                    + (observer.travelled_m - own.travelled_m);
+                let closing_mps = own.speed_mps - lead.speed_mps;
+                Leader {
+                    gap_m: gap_then_m - back as f64 * self.step_s * closing_mps,
+                    speed_mps: lead.speed_mps,
+                }
+            }
         }
     }
 
@@ -110,10 +139,7 @@ impl World {
             .filter(|(_, g)| g.id != v.id && g.s_m > v.s_m)
             .map(|(k, g)| (k, g.s_m - v.s_m - (g.length_m + v.length_m) / 2.0))
             .min_by(|a, b| a.1.total_cmp(&b.1))?;
-        Some(Leader {
-            gap_m,
-            speed_mps: self.seen_speed(k, i),
-        })
+        Some(self.seen(k, i, gap_m))
     }
 
     /// While vehicle `i` changes lanes and its body is still partly in the lane it
@@ -130,10 +156,7 @@ impl World {
         match list[start..].iter().find(|&&j| j != i) {
             Some(&j) => {
                 let u = &self.vehicles[j];
-                Some(Leader {
-                    gap_m: u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0,
-                    speed_mps: self.seen_speed(j, i),
-                })
+                Some(self.seen(j, i, u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0))
             }
             None => self.leader_beyond(from, v.s_m, v.length_m, i),
         }
@@ -157,7 +180,8 @@ impl World {
                 return None;
             }
             let next = net.next_lane(lane, turn)?;
-            let mut best: Option<Leader> = None;
+            // The nearest (the first of equals), then how it is seen.
+            let mut best: Option<(f64, usize)> = None;
             for &succ in &net.lanes[lane].successors {
                 let Some(&j) = self.order[succ].first() else {
                     continue;
@@ -167,15 +191,12 @@ impl World {
                     continue;
                 }
                 let gap_m = dist + u.s_m - (u.length_m + length_m) / 2.0;
-                if best.is_none_or(|b| gap_m < b.gap_m) {
-                    best = Some(Leader {
-                        gap_m,
-                        speed_mps: self.seen_speed(j, skip),
-                    });
+                if best.is_none_or(|(g, _)| gap_m < g) {
+                    best = Some((gap_m, j));
                 }
             }
-            if best.is_some() {
-                return best;
+            if let Some((gap_m, j)) = best {
+                return Some(self.seen(j, skip, gap_m));
             }
             dist += net.lanes[next].length_m();
             lane = next;
@@ -190,10 +211,7 @@ impl World {
         match list.get(k + 1) {
             Some(&j) => {
                 let u = &self.vehicles[j];
-                Some(Leader {
-                    gap_m: u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0,
-                    speed_mps: self.seen_speed(j, list[k]),
-                })
+                Some(self.seen(j, list[k], u.s_m - v.s_m - (u.length_m + v.length_m) / 2.0))
             }
             None => self.leader_beyond(lane, v.s_m, v.length_m, list[k]),
         }
@@ -325,22 +343,26 @@ impl World {
     }
 
     /// Moves every vehicle by one step (ballistic update, speed kept non-negative)
-    /// and, when some driver sees its leader late, keeps its speed.
+    /// and, when some driver sees its leader late, keeps its state.
     pub(crate) fn integrate(&mut self) {
         let dt = self.step_s;
         let keep = self.reaction.then(|| history_len(dt));
         for v in &mut self.vehicles {
             let a = v.accel_mps2;
             let v1 = v.speed_mps + a * dt;
-            if v1 < 0.0 {
-                v.s_m += v.speed_mps * v.speed_mps / (-2.0 * a);
+            let ds = if v1 < 0.0 {
+                let ds = v.speed_mps * v.speed_mps / (-2.0 * a);
                 v.speed_mps = 0.0;
+                ds
             } else {
-                v.s_m += 0.5 * (v.speed_mps + v1) * dt;
+                let ds = 0.5 * (v.speed_mps + v1) * dt;
                 v.speed_mps = v1;
-            }
+                ds
+            };
+            v.s_m += ds;
+            v.travelled_m += ds;
             if let Some(n) = keep {
-                v.speeds.push(v.speed_mps, n);
+                v.history.push(v.now(), n);
             }
         }
     }

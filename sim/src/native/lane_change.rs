@@ -89,10 +89,7 @@ impl World {
         if self.network.periodic && l.s_m < f.s_m {
             gap_m += self.network.lanes[l.lane].length_m();
         }
-        Leader {
-            gap_m,
-            speed_mps: self.seen_speed(lead, follower),
-        }
+        self.seen(lead, follower, gap_m)
     }
 
     /// The vehicle behind position `p` of `lane`'s list (wrapping on a periodic road).

@@ -10,7 +10,7 @@ use scenarios::{Arm, Placement, Simulated, Turn};
 
 use super::follow::{STOP_MARGIN_M, reaction_steps};
 use super::inflow::{Arrival, Inflow};
-use super::vehicle::{SpeedHistory, Vehicle};
+use super::vehicle::{History, Vehicle};
 use super::world::World;
 use crate::backend::BackendError;
 use crate::frame::AgentId;
@@ -133,7 +133,8 @@ impl World {
             braking_scale: braking_scale(&a.driver),
             reaction_steps: reaction_steps(a.driver.reaction_s, self.step_s),
             noise_mps2: 0.0,
-            speeds: SpeedHistory::default(),
+            history: History::default(),
+            travelled_m: 0.0,
             lane_change: None,
             change_from: None,
             drift: None,

@@ -65,40 +65,55 @@ pub(crate) enum YieldKind {
     OfUnbidden,
 }
 
-/// How many past speeds a vehicle keeps for followers that see it late.
+/// How many past states a vehicle keeps for followers that see it late.
 pub(crate) fn history_len(step_s: f64) -> usize {
     (scenarios::MAX_REACTION_S / step_s).ceil() as usize + 1
 }
 
-/// A vehicle's speeds at the last steps: at most `keep` of them (the
+/// A vehicle at the end of a past step: what a driver who sees it late sees.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Past {
+    /// Its speed.
+    pub speed_mps: f64,
+    /// How far it had travelled (along its path, across lanes and wraps).
+    pub travelled_m: f64,
+}
+
+/// A vehicle's states at the last steps: at most `keep` of them (the
 /// [`history_len`] of the world), in a ring whose length is a power of two so
 /// that a step back is a mask.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct SpeedHistory {
-    /// Empty until the first speed comes.
-    ring: Vec<f64>,
-    /// Where the newest speed is.
+pub(crate) struct History {
+    /// Empty until the first state comes.
+    ring: Vec<Past>,
+    /// Where the newest state is.
     newest: usize,
-    /// How many speeds are kept (at most `keep`).
+    /// How many states are kept (at most `keep`).
     len: usize,
 }
 
-impl SpeedHistory {
-    /// Adds the newest speed, forgetting the oldest beyond `keep`.
-    pub fn push(&mut self, speed_mps: f64, keep: usize) {
+impl History {
+    /// Adds the newest state, forgetting the oldest beyond `keep`.
+    pub fn push(&mut self, past: Past, keep: usize) {
         if self.ring.is_empty() {
-            self.ring = vec![0.0; keep.max(1).next_power_of_two()];
+            self.ring = vec![Past::default(); keep.max(1).next_power_of_two()];
         }
         let mask = self.ring.len() - 1;
         self.newest = (self.newest + 1) & mask;
-        self.ring[self.newest] = speed_mps;
+        self.ring[self.newest] = past;
         self.len = (self.len + 1).min(keep);
     }
 
-    /// The speed `steps` steps ago (the oldest kept, when it is younger);
+    /// How many steps back it reaches: 0 with one state, `None` before the
+    /// first.
+    pub fn reach(&self) -> Option<usize> {
+        self.len.checked_sub(1)
+    }
+
+    /// The state `steps` steps ago (the oldest kept, when it is younger);
     /// `None` before the first.
-    pub fn steps_ago(&self, steps: usize) -> Option<f64> {
-        let back = steps.min(self.len.checked_sub(1)?);
+    pub fn steps_ago(&self, steps: usize) -> Option<Past> {
+        let back = steps.min(self.reach()?);
         let mask = self.ring.len() - 1;
         Some(self.ring[self.newest.wrapping_sub(back) & mask])
     }
@@ -127,9 +142,11 @@ pub(crate) struct Vehicle {
     /// The driver's [`braking_scale`](crate::idm::braking_scale).
     pub braking_scale: f64,
     pub desired_mps: f64,
-    /// Its speeds at the last steps (kept only when some driver has a
+    /// Its states at the last steps (kept only when some driver has a
     /// reaction time): what followers who see it late see.
-    pub speeds: SpeedHistory,
+    pub history: History,
+    /// How far it has travelled since it appeared.
+    pub travelled_m: f64,
     /// The driver's reaction time in steps (`None`: none), for a vehicle
     /// other than the ego (whose reaction comes from its command).
     pub reaction_steps: Option<usize>,
@@ -179,7 +196,17 @@ impl Vehicle {
 
     /// Its speed `steps` steps ago (the oldest kept, when it is younger).
     pub fn speed_steps_ago(&self, steps: usize) -> f64 {
-        self.speeds.steps_ago(steps).unwrap_or(self.speed_mps)
+        self.history
+            .steps_ago(steps)
+            .map_or(self.speed_mps, |p| p.speed_mps)
+    }
+
+    /// Its state now.
+    pub fn now(&self) -> Past {
+        Past {
+            speed_mps: self.speed_mps,
+            travelled_m: self.travelled_m,
+        }
     }
 
     /// Total lateral offset from the lane centre (positive left) and its rate.
@@ -199,17 +226,17 @@ mod tests {
     use super::*;
 
     proptest! {
-        /// The ring answers as a queue of the last `keep` speeds does, before
+        /// The ring answers as a queue of the last `keep` states does, before
         /// it is full and after it has wrapped.
         #[test]
-        fn the_ring_keeps_the_last_speeds(
+        fn the_ring_keeps_the_last_states(
             keep in 1usize..40,
             pushes in 0usize..100,
             steps in 0usize..45,
         ) {
-            let (mut ring, mut queue) = (SpeedHistory::default(), VecDeque::new());
+            let (mut ring, mut queue) = (History::default(), VecDeque::new());
             for k in 0..pushes {
-                let speed = k as f64;
+                let speed = Past { speed_mps: k as f64, travelled_m: 2.0 * k as f64 };
                 ring.push(speed, keep);
                 if queue.len() == keep {
                     queue.pop_front();
@@ -218,6 +245,7 @@ mod tests {
                 let n = queue.len();
                 let expected = queue[n - 1 - steps.min(n - 1)];
                 prop_assert_eq!(ring.steps_ago(steps), Some(expected));
+                prop_assert_eq!(ring.reach(), Some(n - 1));
             }
             if pushes == 0 {
                 prop_assert_eq!(ring.steps_ago(steps), None);
