@@ -24,8 +24,12 @@ use stack::{RunConfig, RunOptions};
 /// record `box_entry_s`; 8: tiered alarms — settings `warning_mtfa_hours`, a
 /// detector's system calibration its `warning`, outcomes `warning_s`,
 /// `cautious_s` and `distance_m`, and the `tiered` policy; 9: outcomes record
-/// the follower's `min_rear_ttc_s` and `time_below_severe_rear_ttc_s`).
-pub const SCHEMA_VERSION: u32 = 9;
+/// the follower's `min_rear_ttc_s` and `time_below_severe_rear_ttc_s`; 10:
+/// outcomes record `hard_brakes_after_onset`).
+pub const SCHEMA_VERSION: u32 = 10;
+
+/// The first version whose outcomes count the hard brakes after the onset.
+pub const HARD_BRAKES_AFTER_ONSET_SINCE: u32 = 10;
 
 /// The name of a run's result file, for `run` and for each run of a batch.
 pub const RESULT_FILE: &str = "result.json";

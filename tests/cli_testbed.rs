@@ -69,7 +69,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
-    assert_eq!(results["schema_version"], 9);
+    assert_eq!(results["schema_version"], 10);
     assert_eq!(results["settings"]["metric"], "fde");
     assert_eq!(results["settings"]["fusion"], "max");
     assert_eq!(results["metric"], "fde");
@@ -227,6 +227,9 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
     let (rear, timing) = rear
         .split_once("Hazard timing")
         .expect("a hazard-timing table");
+    let (timing, braking) = timing
+        .split_once("Hard braking before and after the onset")
+        .expect("a hard-braking table");
     fn group_rows(table: &str) -> Vec<&str> {
         table
             .lines()
@@ -273,6 +276,16 @@ fn a_killed_batch_resumes_without_losing_or_repeating_runs_and_jobs_do_not_chang
             .any(|r| r.starts_with("| intersection-ood") && !r.contains("| 8 | 0 |")),
         "{md}"
     );
+    // Hard braking: four rates per group (before the onset, and after it under
+    // each policy), each with its count and hours.
+    let rows = group_rows(braking);
+    assert_eq!(rows.len(), 2, "{md}");
+    for r in rows {
+        assert!(
+            r.contains("| 8 |") && r.matches(" h) |").count() == 4,
+            "{r}"
+        );
+    }
 
     // Killed after a few runs, one job.
     let killed = d.join("killed");

@@ -55,7 +55,7 @@ fn a_run_with_a_warning_calibrates_it_and_runs_the_tiered_policy_beside_the_plai
 
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
-    assert_eq!(json["schema_version"], 9);
+    assert_eq!(json["schema_version"], 10);
     assert_eq!(json["settings"]["warning_mtfa_hours"], 0.01);
     let mix = json["calibration"]["detectors"]
         .as_array()

@@ -2,6 +2,7 @@
 //! parallel, each finished run written atomically, resumable, summarised.
 
 mod atomic;
+mod braking_table;
 mod calibrations;
 mod group;
 mod outcome_figure;

@@ -45,6 +45,10 @@ pub struct RunRecord {
     pub detectors: Vec<DetectorResult>,
     /// Per policy, in the order monitor, never, oracle (empty open loop).
     pub outcomes: Vec<Outcome>,
+    /// The layout's version ([`SCHEMA_VERSION`](crate::result_file::SCHEMA_VERSION)
+    /// when written by this build).
+    #[serde(default)]
+    pub schema_version: u32,
 }
 
 /// The finished runs among `dirs`, in their order (a folder without a

@@ -26,6 +26,9 @@ pub(super) struct Row {
     pub(super) outcomes: Option<[(u64, u64); 3]>,
     /// The conflict measures of the same three runs.
     pub(super) severity: Option<[Severity; 3]>,
+    /// When the hard brakes of the same three runs came (none for files
+    /// written before they were split at the onset).
+    pub(super) braking: Option<[Braking; 3]>,
     /// In the run without a handover, the ego's entry into the intersection box
     /// minus the onset: how long a timely alarm has before the hazard (none on a
     /// road without a box, or when the run reached no onset or no box).
@@ -52,6 +55,35 @@ pub(super) struct TieredRun {
     pub(super) distance_m: (f64, f64),
     /// Whether a follower's time-to-collision with the ego fell below 1.5 s.
     pub(super) rear_conflict: bool,
+}
+
+/// When one closed-loop run's hard brakes came: before its onset or after.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct Braking {
+    /// Hard brakes in the whole run.
+    pub(super) hard_brakes: u64,
+    /// Of those, the ones that started at or after the onset.
+    pub(super) after_onset: u64,
+    /// The onset as this run reached it.
+    pub(super) onset_s: Option<f64>,
+}
+
+impl Braking {
+    /// Hard brakes before the onset, and the hours they came in (the whole run
+    /// without an onset).
+    pub(super) fn before(&self, duration_s: f64) -> (u64, f64) {
+        let end_s = self.onset_s.unwrap_or(duration_s).min(duration_s);
+        (self.hard_brakes - self.after_onset, end_s / 3600.0)
+    }
+
+    /// Hard brakes at or after the onset, and the hours they came in (none
+    /// without an onset).
+    pub(super) fn after(&self, duration_s: f64) -> (u64, f64) {
+        let hours = self
+            .onset_s
+            .map_or(0.0, |o| (duration_s - o).max(0.0) / 3600.0);
+        (self.after_onset, hours)
+    }
 }
 
 /// How close one closed-loop run came to a collision.
@@ -119,6 +151,13 @@ impl Row {
                 min_pet_s: o.min_pet_s,
             })
         };
+        let braking = |i: usize| {
+            v.outcomes.get(i).map_or(Braking::default(), |o| Braking {
+                hard_brakes: u64::from(o.hard_brakes),
+                after_onset: u64::from(o.hard_brakes_after_onset),
+                onset_s: o.onset_s,
+            })
+        };
         let (alarm_s, delay_s, false_handover) = if v.open_loop {
             v.detectors
                 .iter()
@@ -163,6 +202,10 @@ impl Row {
             false_handover,
             outcomes: (!v.open_loop).then(|| [outcome(0), outcome(1), outcome(2)]),
             severity: (!v.open_loop).then(|| [severity(0), severity(1), severity(2)]),
+            // Older files did not split their hard brakes at the onset.
+            braking: (!v.open_loop
+                && v.schema_version >= crate::result_file::HARD_BRAKES_AFTER_ONSET_SINCE)
+                .then(|| [braking(0), braking(1), braking(2)]),
             hazard_lead_s,
             tiered,
         }
@@ -205,7 +248,51 @@ pub(super) fn test_row(scenario: &str, predictor: &str, outcomes: Option<[(u64, 
         listen_from_s: 10.0,
         outcomes,
         severity: outcomes.map(|_| [Severity::default(); 3]),
+        braking: outcomes.map(|o| {
+            o.map(|(_, hard_brakes)| Braking {
+                hard_brakes,
+                after_onset: 0,
+                onset_s: Some(30.0),
+            })
+        }),
         hazard_lead_s: None,
         tiered: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A closed-loop `result.json` of layout `version`, as the summaries read
+    /// it: 5 hard brakes without a handover, 2 of them after the onset at 30 s.
+    fn record(version: u32) -> RunRecord {
+        let policy = |handover: &str| {
+            format!(
+                r#"{{"handover": "{handover}", "collisions": 0, "hard_brakes": 5,
+                "hard_brakes_after_onset": 2, "max_decel_mps2": 6.0, "onset_s": 30.0,
+                "false_handover": false, "duration_s": 60.0}}"#
+            )
+        };
+        let text = format!(
+            r#"{{"scenario": "junction", "handover_detector": "mix", "seed": 1,
+            "onset_s": 30.0, "duration_s": 60.0, "detectors": [], "schema_version": {version},
+            "outcomes": [{}, {}, {}]}}"#,
+            policy("monitor"),
+            policy("never"),
+            policy("oracle")
+        );
+        serde_json::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn hard_brakes_are_split_at_the_onset_only_where_the_file_recorded_it() {
+        let row = Row::of(&record(crate::result_file::SCHEMA_VERSION));
+        let none = row.braking.unwrap()[1];
+        assert_eq!(none.before(60.0), (3, 30.0 / 3600.0));
+        assert_eq!(none.after(60.0), (2, 30.0 / 3600.0));
+        // An older file read its split as 0: it is left out, not counted as
+        // every hard brake before the onset.
+        assert_eq!(Row::of(&record(9)).braking, None);
     }
 }

@@ -17,12 +17,13 @@ use super::record::{RunRecord, cell, optional_cell};
 pub const RUNS_CSV: &str = "runs.csv";
 
 /// The outcome columns of each policy.
-const POLICY_COLUMNS: [&str; 14] = [
+const POLICY_COLUMNS: [&str; 15] = [
     "alarm_s",
     "false_handover",
     "human_from_s",
     "collisions",
     "hard_brakes",
+    "hard_brakes_after_onset",
     "min_ttc_s",
     "time_below_severe_ttc_s",
     "min_rear_ttc_s",
@@ -34,7 +35,7 @@ const POLICY_COLUMNS: [&str; 14] = [
     "distance_m",
 ];
 
-fn policy_cells(o: Option<&Outcome>) -> [String; 14] {
+fn policy_cells(o: Option<&Outcome>) -> [String; 15] {
     match o {
         None => Default::default(),
         Some(o) => [
@@ -43,6 +44,7 @@ fn policy_cells(o: Option<&Outcome>) -> [String; 14] {
             optional_cell(o.human_from_s),
             o.collisions.to_string(),
             o.hard_brakes.to_string(),
+            o.hard_brakes_after_onset.to_string(),
             optional_cell(o.min_ttc_s),
             format!("{}", o.time_below_severe_ttc_s),
             optional_cell(o.min_rear_ttc_s),
@@ -160,6 +162,7 @@ mod tests {
             min_pet_s: None,
             box_entry_s: None,
             hard_brakes: 1,
+            hard_brakes_after_onset: 1,
             max_decel_mps2: 3.0,
             alarm_s: (handover != Handover::Never).then_some(41.0),
             alarm_minus_onset_s: None,
@@ -198,6 +201,7 @@ mod tests {
                 policy(Handover::Oracle, 0),
                 policy(Handover::Tiered, 0),
             ],
+            schema_version: crate::result_file::SCHEMA_VERSION,
         }
     }
 
@@ -223,10 +227,10 @@ mod tests {
         assert_eq!(
             lines[1],
             "straight-deceptive,cv,mix,3,2.5,mix,true,12.5,41,1,false,40,10,90,false,,\
-             41,false,43.5,0,1,2.5,0.3,4,0.2,,,35,0,1200,\
-             ,false,,1,1,2.5,0.3,4,0.2,,,,0,1200,\
-             41,false,43.5,0,1,2.5,0.3,4,0.2,,,35,0,1200,\
-             41,false,43.5,0,1,2.5,0.3,4,0.2,,,35,55,1200"
+             41,false,43.5,0,1,1,2.5,0.3,4,0.2,,,35,0,1200,\
+             ,false,,1,1,1,2.5,0.3,4,0.2,,,,0,1200,\
+             41,false,43.5,0,1,1,2.5,0.3,4,0.2,,,35,0,1200,\
+             41,false,43.5,0,1,1,2.5,0.3,4,0.2,,,35,55,1200"
         );
         assert!(lines[2].starts_with("straight-deceptive,cv,mix,3,2.5,single,false,12.5,,,false,"));
     }

@@ -308,6 +308,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
     md.push_str(&severity_table(parameters, &groups));
     md.push_str(&paired_rear_table(parameters, &groups));
     md.push_str(&super::timing_table::timing_table(parameters, &groups));
+    md.push_str(&super::braking_table::braking_table(parameters, &groups));
     md.push_str(&super::tiered_table::tiered_table(parameters, &groups));
     let md_path = out.join("summary.md");
     write_atomic(&md_path, md.as_bytes())?;

@@ -320,3 +320,24 @@ fn phantom_braking_doubles_the_hard_brakes_and_followers_who_see_the_gap_at_once
         "closest follower's time-to-collision {closest} s"
     );
 }
+
+#[test]
+fn hard_brakes_are_split_at_the_onset() {
+    let sampling = *scenario("intersection-ood").sampling();
+    let cv = ConstantVelocity::new(sampling.history_frames, sampling.future_frames).unwrap();
+    let (mut before, mut after) = (0, 0);
+    for seed in 1..=10 {
+        let o = outcome("intersection-ood", seed, &cv, Handover::Never);
+        assert!(o.onset_s.is_some(), "seed {seed} reaches its onset");
+        assert!(o.hard_brakes_after_onset <= o.hard_brakes, "{o:?}");
+        before += o.hard_brakes - o.hard_brakes_after_onset;
+        after += o.hard_brakes_after_onset;
+    }
+    assert!(before > 0 && after > 0, "{before} before, {after} after");
+    // Without an onset every hard brake comes before it.
+    for seed in 1..=3 {
+        let o = outcome("straight-id", seed, &cv, Handover::Never);
+        assert!(o.hard_brakes > 0, "seed {seed}: {o:?}");
+        assert_eq!(o.hard_brakes_after_onset, 0, "seed {seed}");
+    }
+}

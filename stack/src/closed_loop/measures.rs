@@ -64,6 +64,8 @@ pub(super) struct Measures {
     pub(super) rear_ttc: Ttc,
     pub(super) encroachments: Encroachments,
     pub(super) hard_brakes: u32,
+    /// Of those, the ones that started at or after the OOD onset.
+    pub(super) hard_brakes_after_onset: u32,
     braking_hard: bool,
     pub(super) max_decel_mps2: f64,
     /// Distance the ego has driven.
@@ -87,18 +89,25 @@ impl Measures {
             rear_ttc: Ttc::default(),
             encroachments: Encroachments::new(box_half_size_m),
             hard_brakes: 0,
+            hard_brakes_after_onset: 0,
             braking_hard: false,
             max_decel_mps2: 0.0,
             distance_m: 0.0,
         }
     }
 
-    /// Measures `scene`, reporting hard brakes and contacts as they start.
-    pub(super) fn observe(&mut self, scene: &Scene<'_>, recorder: &mut dyn Recorder) {
+    /// Measures `scene` (`after_onset`: the run has reached its OOD onset),
+    /// reporting hard brakes and contacts as they start.
+    pub(super) fn observe(
+        &mut self,
+        scene: &Scene<'_>,
+        after_onset: bool,
+        recorder: &mut dyn Recorder,
+    ) {
         let (t, ego) = (scene.time_s, &scene.ego);
         if let Some(v0) = self.previous_speed {
             self.last_accel_mps2 = (ego.speed_mps - v0) / self.step_s;
-            self.decel(-self.last_accel_mps2, t, recorder);
+            self.decel(-self.last_accel_mps2, t, after_onset, recorder);
         }
         self.previous_speed = Some(ego.speed_mps);
         self.distance_m += ego.speed_mps * self.step_s;
@@ -124,11 +133,12 @@ impl Measures {
         self.last_accel_mps2
     }
 
-    fn decel(&mut self, decel: f64, t: f64, recorder: &mut dyn Recorder) {
+    fn decel(&mut self, decel: f64, t: f64, after_onset: bool, recorder: &mut dyn Recorder) {
         self.max_decel_mps2 = self.max_decel_mps2.max(decel);
         let hard = decel > self.hard_brake_mps2;
         if hard && !self.braking_hard {
             self.hard_brakes += 1;
+            self.hard_brakes_after_onset += u32::from(after_onset);
             recorder.event(t, &Event::HardBrake { decel_mps2: decel });
         }
         self.braking_hard = hard;

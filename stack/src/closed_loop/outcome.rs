@@ -42,6 +42,10 @@ pub struct Outcome {
     pub box_entry_s: Option<f64>,
     /// Hard-braking episodes of the ego.
     pub hard_brakes: u32,
+    /// Of those, the ones that started at or after the onset. Files written
+    /// before it was recorded read as 0.
+    #[serde(default)]
+    pub hard_brakes_after_onset: u32,
     /// Strongest deceleration of the ego.
     pub max_decel_mps2: f64,
     /// Time of the alarm (or of the oracle's handover).

@@ -113,6 +113,7 @@ impl ClosedLoop {
             min_pet_s: m.encroachments.min_pet_s(),
             box_entry_s: m.encroachments.ego_entry_s(),
             hard_brakes: m.hard_brakes,
+            hard_brakes_after_onset: m.hard_brakes_after_onset,
             max_decel_mps2: m.max_decel_mps2,
             alarm_s,
             alarm_minus_onset_s: alarm_s.zip(onset_s).map(|(a, o)| a - o),
@@ -191,7 +192,8 @@ impl Policy for ClosedLoop {
         };
         recorder.control(scene.time_s, control, accel);
         if self.measured {
-            self.measures.observe(&scene, recorder);
+            self.measures
+                .observe(&scene, self.onset_s.is_some(), recorder);
         }
         Ok(Some(command))
     }
