@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 
-use super::group::{GroupKey, rate_cell, row_start, table_head};
+use super::group::{GroupKey, any_run, rate_cell, row_start, table_head};
 use super::row::{Braking, Row};
 
 /// The table, or nothing when no group ran closed loop.
@@ -15,10 +15,7 @@ pub(super) fn braking_table(
     parameters: &[String],
     groups: &BTreeMap<GroupKey, Vec<&Row>>,
 ) -> String {
-    if !groups
-        .values()
-        .any(|rs| rs.iter().any(|r| r.braking.is_some()))
-    {
+    if !any_run(groups, |r| r.braking.is_some()) {
         return String::new();
     }
     let mut md = String::from(

@@ -1,10 +1,14 @@
 //! What the summaries and the batch figure share about a group of runs: its key,
-//! its sweep point as a cell, the head and the first cells of a table with a row
+//! whether any run has what a table shows, its sweep point as a cell, the head and the first cells of a table with a row
 //! per group, the cells of rates and paired comparisons, and the seed of its
 //! bootstrap intervals.
 
+use std::collections::BTreeMap;
+
 use stack::paired::{PairedDifference, PairedOutcomes};
 use stack::system_calibration::MeasuredRate;
+
+use super::row::Row;
 
 /// Seed of the bootstrap intervals of the paired outcomes.
 pub(super) const BOOTSTRAP_SEED: u64 = 20_241_215;
@@ -12,6 +16,11 @@ pub(super) const BOOTSTRAP_SEED: u64 = 20_241_215;
 /// Runs summarised together: the same point of the sweep, scenario, predictor
 /// and handover detector.
 pub(super) type GroupKey = (Vec<String>, String, String, String);
+
+/// Whether any run of any group is `such`: a table shows only what some run has.
+pub(super) fn any_run(groups: &BTreeMap<GroupKey, Vec<&Row>>, such: impl Fn(&Row) -> bool) -> bool {
+    groups.values().any(|rs| rs.iter().any(|r| such(r)))
+}
 
 /// The sweep point of a group as a table cell (`takeover_s=1, …`).
 pub(super) fn point_cell(parameters: &[String], values: &[String]) -> String {

@@ -9,7 +9,8 @@ use std::collections::BTreeMap;
 use stack::paired::{Paired, paired_difference, paired_outcomes};
 
 use super::group::{
-    BOOTSTRAP_SEED, GroupKey, difference_cell, rate_cell, row_start, share_cell, table_head,
+    BOOTSTRAP_SEED, GroupKey, any_run, difference_cell, rate_cell, row_start, share_cell,
+    table_head,
 };
 use super::row::{Row, quantile};
 
@@ -18,10 +19,7 @@ pub(super) fn tiered_table(
     parameters: &[String],
     groups: &BTreeMap<GroupKey, Vec<&Row>>,
 ) -> String {
-    if !groups
-        .values()
-        .any(|rs| rs.iter().any(|r| r.tiered.is_some()))
-    {
+    if !any_run(groups, |r| r.tiered.is_some()) {
         return String::new();
     }
     let mut md = String::from(

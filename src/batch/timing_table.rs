@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use stack::closed_loop::HAZARD_LEAD_S;
 
-use super::group::{GroupKey, row_start, table_head};
+use super::group::{GroupKey, any_run, row_start, table_head};
 use super::row::{Row, quantile};
 
 /// The table, or nothing when no run of the batch both reached an onset and
@@ -15,10 +15,7 @@ pub(super) fn timing_table(
     parameters: &[String],
     groups: &BTreeMap<GroupKey, Vec<&Row>>,
 ) -> String {
-    if !groups
-        .values()
-        .any(|rs| rs.iter().any(|r| r.hazard_lead_s.is_some()))
-    {
+    if !any_run(groups, |r| r.hazard_lead_s.is_some()) {
         return String::new();
     }
     let mut md = format!(
