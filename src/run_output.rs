@@ -55,6 +55,7 @@ pub fn stream_csv(result: &ExperimentResult) -> anyhow::Result<Vec<u8>> {
         "ade_m",
         "fde_m",
         "rmse_m",
+        "lateral_m",
     ]
     .map(str::to_owned)
     .to_vec();
@@ -74,6 +75,7 @@ pub fn stream_csv(result: &ExperimentResult) -> anyhow::Result<Vec<u8>> {
             r.ade_m.to_string(),
             r.fde_m.to_string(),
             r.rmse_m.to_string(),
+            r.lateral_m.to_string(),
         ];
         row.extend(r.statistics.iter().map(f64::to_string));
         out.write_record(&row)?;
@@ -237,6 +239,7 @@ pub fn stream_figure(result: &ExperimentResult, title: String) -> anyhow::Result
                     predict::Metric::Ade => r.ade_m,
                     predict::Metric::Fde => r.fde_m,
                     predict::Metric::Rmse => r.rmse_m,
+                    predict::Metric::Lateral => r.lateral_m,
                 },
             )
         })

@@ -159,7 +159,7 @@ fn run_records_the_documented_entities_on_one_timeline() {
         .collect();
     let settled = times.iter().filter(|&&t| t >= SETTLE_S - 1e-9).count();
     assert!(settled > 20 && settled < times.len(), "{settled}");
-    for metric in ["ade", "fde", "rmse"] {
+    for metric in ["ade", "fde", "rmse", "lateral"] {
         assert_eq!(
             count(&format!("/errors/{metric}/agent_1"), "Scalars"),
             times.len()

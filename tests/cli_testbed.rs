@@ -77,7 +77,7 @@ fn train_then_run_with_the_learned_model_writes_every_output() {
     assert_eq!(results["outcomes"].as_array().unwrap().len(), 3);
     assert_eq!(results["detectors"].as_array().unwrap().len(), 3);
     let header = std::fs::read_to_string(run.join("stream.csv")).unwrap();
-    assert!(header.starts_with("frame,time_s,agent_id,made_frame,ade_m,fde_m,rmse_m,mix_statistic,robust_statistic,chisquare_statistic\n"));
+    assert!(header.starts_with("frame,time_s,agent_id,made_frame,ade_m,fde_m,rmse_m,lateral_m,mix_statistic,robust_statistic,chisquare_statistic\n"));
 }
 
 #[test]
@@ -503,4 +503,34 @@ fn perturb_reports_the_error_increase_per_metric() {
             .all(|l| l.trim_end().ends_with(" 0.0%")),
         "no bound, no damage:\n{zero}"
     );
+}
+
+#[test]
+fn perturb_on_the_lateral_error_adds_its_row_and_moves_predictions_across() {
+    let rows = |out: &str| -> Vec<(String, f64)> {
+        out.lines()
+            .skip(2)
+            .map(|l| {
+                let f: Vec<&str> = l.split_whitespace().collect();
+                (f[0].to_owned(), f[3].trim_end_matches('%').parse().unwrap())
+            })
+            .collect()
+    };
+    let out = ok(&oodwatch(&[
+        "perturb",
+        "--samples",
+        "40",
+        "--metric",
+        "lateral",
+    ]));
+    let lateral = rows(&out);
+    assert_eq!(
+        lateral.iter().map(|r| r.0.as_str()).collect::<Vec<_>>(),
+        ["ade", "fde", "rmse", "lateral"],
+        "{out}"
+    );
+    // Attacked across the path, the lateral error rises by more than the ADE does
+    // under the attack on the ADE.
+    let ade = rows(&ok(&oodwatch(&["perturb", "--samples", "40"])));
+    assert!(lateral[3].1 > ade[0].1, "{out}");
 }

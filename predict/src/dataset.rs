@@ -113,24 +113,12 @@ impl Dataset {
     /// # Errors
     /// Whatever the predictor returns.
     pub fn mean_errors(&self, predictor: &dyn Predictor) -> Result<Errors, PredictError> {
-        let mut sum = Errors {
-            ade_m: 0.0,
-            fde_m: 0.0,
-            rmse_m: 0.0,
-        };
+        let mut sum = Errors::ZERO;
         let mut out = Vec::with_capacity(self.horizon);
         for s in &self.samples {
             predictor.predict_into(&s.history, &mut out)?;
-            let e = Errors::of(&out, &s.future);
-            sum.ade_m += e.ade_m;
-            sum.fde_m += e.fde_m;
-            sum.rmse_m += e.rmse_m;
+            sum.add(&Errors::of(&out, &s.future));
         }
-        let n = self.samples.len() as f64;
-        Ok(Errors {
-            ade_m: sum.ade_m / n,
-            fde_m: sum.fde_m / n,
-            rmse_m: sum.rmse_m / n,
-        })
+        Ok(sum.divided(self.samples.len() as f64))
     }
 }

@@ -4,9 +4,9 @@
 //! **For:** turning the `L_I` observed positions of an agent into `L_O` predicted
 //! ones (constant velocity, ridge regression, a GRU trained with candle, any ONNX
 //! model run by tract, a frame's agents in one batch), scoring a prediction against
-//! the truth (ADE, FDE, RMSE), training and saving the learned models (and exporting
-//! them to ONNX), and perturbing one observed frame to hurt a prediction as much as
-//! physically plausible.
+//! the truth (ADE, FDE, RMSE, and the error across the path), training and saving
+//! the learned models (and exporting them to ONNX), and perturbing one observed
+//! frame to hurt a prediction as much as physically plausible.
 //!
 //! **Not for:** traffic or time. A predictor sees positions sampled at a fixed frame
 //! step and nothing else; the `stack` crate's monitor decides what is observed

@@ -303,25 +303,10 @@ pub fn error_increase(
     options: &PerturbOptions,
 ) -> Result<(Errors, Errors), PredictError> {
     let clean = data.mean_errors(predictor)?;
-    let mut sum = Errors {
-        ade_m: 0.0,
-        fde_m: 0.0,
-        rmse_m: 0.0,
-    };
+    let mut sum = Errors::ZERO;
     for s in data.samples() {
         let p = perturb(predictor, &s.history, Objective::Truth(&s.future), options)?;
-        let e = Errors::of(&predictor.predict(&p.history)?, &s.future);
-        sum.ade_m += e.ade_m;
-        sum.fde_m += e.fde_m;
-        sum.rmse_m += e.rmse_m;
+        sum.add(&Errors::of(&predictor.predict(&p.history)?, &s.future));
     }
-    let n = data.len() as f64;
-    Ok((
-        clean,
-        Errors {
-            ade_m: sum.ade_m / n,
-            fde_m: sum.fde_m / n,
-            rmse_m: sum.rmse_m / n,
-        },
-    ))
+    Ok((clean, sum.divided(data.len() as f64)))
 }

@@ -25,6 +25,44 @@ fn metrics_follow_their_definitions() {
 }
 
 #[test]
+fn the_lateral_error_is_measured_across_the_observed_path() {
+    // A path along x, bending to y at its last frame.
+    let truth = [
+        Point::new(0.0, 0.0),
+        Point::new(10.0, 0.0),
+        Point::new(20.0, 0.0),
+        Point::new(20.0, 10.0),
+    ];
+    // Ahead by 3 m and 1 m to the side on the straight frames; on the last, whose
+    // path runs along y, 2 m along it and 0.5 m across.
+    let pred = [
+        Point::new(3.0, 1.0),
+        Point::new(13.0, -1.0),
+        Point::new(23.0, 1.0),
+        Point::new(19.5, 12.0),
+    ];
+    // The third frame's path runs from (10, 0) to (20, 10): 45°.
+    let third = (3.0_f64 * 1.0 - 1.0 * 1.0).abs() / 2.0_f64.sqrt();
+    let expected = (1.0 + 1.0 + third + 0.5) / 4.0;
+    let lateral = Metric::Lateral.error(&pred, &truth);
+    assert!(
+        (lateral - expected).abs() < 1e-12,
+        "{lateral} against {expected}"
+    );
+    assert!(lateral < Metric::Ade.error(&pred, &truth));
+    // A standing car has no path to measure across: the whole distance counts.
+    let still = [Point::new(5.0, 5.0); 3];
+    let off = [Point::new(8.0, 9.0); 3];
+    assert_eq!(Metric::Lateral.error(&off, &still), 5.0);
+    // So does a window of one frame.
+    assert_eq!(
+        Metric::Lateral.error(&pred[..1], &truth[..1]),
+        3.0_f64.hypot(1.0)
+    );
+    assert!(!Metric::PAPER.contains(&Metric::Lateral));
+}
+
+#[test]
 fn constant_velocity_is_exact_on_uniform_motion_and_checks_its_input() {
     let cv = ConstantVelocity::new(L_I, L_O).unwrap();
     let t = track(Point::new(5.0, -3.0), 0.7, 12.0, 0.0, 0.0, L_I + L_O);

@@ -358,6 +358,7 @@ impl RerunRecorder {
                 ("ade", s.errors.ade_m),
                 ("fde", s.errors.fde_m),
                 ("rmse", s.errors.rmse_m),
+                ("lateral", s.errors.lateral_m),
             ] {
                 self.scalar(&paths::error(metric, s.agent), value);
             }

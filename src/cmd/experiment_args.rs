@@ -46,7 +46,8 @@ pub struct StackArgs {
     /// Detectors watching the errors, comma-separated [default: all six].
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub detectors: Option<Vec<DetectorKind>>,
-    /// The error metric the detectors watch.
+    /// The error metric the detectors watch (`lateral`: across the observed path,
+    /// not the paper's).
     #[arg(long, value_name = "METRIC", default_value_t = DEFAULTS.metric)]
     pub metric: Metric,
     /// The detector whose alarm hands control to the human (must be in --detectors).

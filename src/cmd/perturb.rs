@@ -110,14 +110,25 @@ pub fn execute(args: PerturbArgs) -> anyhow::Result<()> {
             "gradient ascent"
         }
     );
+    // The paper's three, and the metric attacked when it is not one of them.
+    let shown: Vec<Metric> = Metric::ALL
+        .into_iter()
+        .filter(|m| Metric::PAPER.contains(m) || *m == args.metric)
+        .collect();
+    let w = shown
+        .iter()
+        .map(|m| m.name().len())
+        .max()
+        .unwrap_or(0)
+        .max(6);
     println!(
-        "{:<6} {:>10} {:>11} {:>9}",
+        "{:<w$} {:>10} {:>11} {:>9}",
         "metric", "clean (m)", "attacked (m)", "increase"
     );
-    for m in Metric::ALL {
+    for m in shown {
         let (c, a) = (clean.get(m), attacked.get(m));
         println!(
-            "{:<6} {:>10.3} {:>11.3} {:>8.1}%",
+            "{:<w$} {:>10.3} {:>11.3} {:>8.1}%",
             m.name(),
             c,
             a,

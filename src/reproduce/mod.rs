@@ -113,7 +113,8 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
     for dir in [&settings.out, &figures_dir, &models_dir] {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let steps = settings.backends.len() * (1 + settings.predictors.len() * (2 + Metric::ALL.len()));
+    let steps =
+        settings.backends.len() * (1 + settings.predictors.len() * (2 + Metric::PAPER.len()));
     let bar = progress(steps as u64);
     let learned = settings.predictors.iter().any(|p| p.is_learned());
     let mut stacks = Vec::new();
@@ -132,7 +133,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
                     let failure = format!("{backend}: recording traffic: {e:#}");
                     say(&bar, &format!("failed: {failure}"));
                     failures.push(failure);
-                    bar.inc((settings.predictors.len() * (2 + Metric::ALL.len())) as u64 + 1);
+                    bar.inc((settings.predictors.len() * (2 + Metric::PAPER.len())) as u64 + 1);
                     continue;
                 }
             };
@@ -162,7 +163,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Report> {
                     let failure = format!("{backend}/{predictor}: {e:#}");
                     say(&bar, &format!("failed: {failure}"));
                     failures.push(failure);
-                    bar.set_position(position + (2 + Metric::ALL.len()) as u64);
+                    bar.set_position(position + (2 + Metric::PAPER.len()) as u64);
                 }
             }
         }
@@ -304,7 +305,7 @@ fn one_stack(
     bar.inc(1);
     let label = format!("{backend}-{kind}");
     let mut metrics = Vec::new();
-    for (metric, loops) in Metric::ALL.into_iter().zip(loops) {
+    for (metric, loops) in Metric::PAPER.into_iter().zip(loops) {
         stage(
             bar,
             format!("{backend}/{kind}/{}: models and delays", metric.name()),

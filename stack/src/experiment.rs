@@ -116,6 +116,8 @@ pub struct StreamRow {
     pub fde_m: f64,
     /// RMSE.
     pub rmse_m: f64,
+    /// Lateral error.
+    pub lateral_m: f64,
     /// `W_t` (or the baseline's statistic) of each detector, in detector order.
     pub statistics: Vec<f64>,
 }
@@ -231,6 +233,7 @@ impl Recorder for StreamRecorder<'_> {
                 ade_m: s.errors.ade_m,
                 fde_m: s.errors.fde_m,
                 rmse_m: s.errors.rmse_m,
+                lateral_m: s.errors.lateral_m,
                 statistics,
             });
         }

@@ -292,7 +292,7 @@ pub fn table6(
     Ok(Table6 {
         windows: data.len(),
         bound_m: PERTURB_BOUND_M,
-        rows: Metric::ALL
+        rows: Metric::PAPER
             .into_iter()
             .map(|m| (m.name(), clean.get(m), attacked.get(m)))
             .collect(),
@@ -310,7 +310,7 @@ pub struct LoopRuns {
 
 /// Runs the closed loops once for every metric: the detectors of all metrics watch
 /// the same runs (each calibrated on blocks of its recorded ID streams), CUSUM Mix
-/// on the first metric hands over. Returns one view per metric, in `Metric::ALL`
+/// on the first metric hands over. Returns one view per metric, in `Metric::PAPER`
 /// order.
 #[allow(clippy::too_many_arguments)]
 pub fn closed_loops(
@@ -324,7 +324,7 @@ pub fn closed_loops(
     settings: &StackSettings,
 ) -> anyhow::Result<Vec<LoopRuns>> {
     let mut merged: Option<Calibration> = None;
-    for metric in Metric::ALL {
+    for metric in Metric::PAPER {
         let spec = prepare::calibration_spec(
             DetectorKind::ALL.to_vec(),
             metric,
@@ -357,7 +357,7 @@ pub fn closed_loops(
         .collect::<anyhow::Result<Vec<_>>>()?;
     let id_run = run(id.clone().with_seed(1))?;
     let per = DetectorKind::ALL.len();
-    Ok(Metric::ALL
+    Ok(Metric::PAPER
         .into_iter()
         .enumerate()
         .map(|(i, metric)| LoopRuns {

@@ -57,6 +57,8 @@ pub struct PredictorErrors {
     pub fde_m: Vec<f64>,
     /// RMSE.
     pub rmse_m: Vec<f64>,
+    /// Lateral error.
+    pub lateral_m: Vec<f64>,
 }
 
 impl PredictorErrors {
@@ -66,6 +68,7 @@ impl PredictorErrors {
             Metric::Ade => &self.ade_m,
             Metric::Fde => &self.fde_m,
             Metric::Rmse => &self.rmse_m,
+            Metric::Lateral => &self.lateral_m,
         }
     }
 }
@@ -133,6 +136,7 @@ pub fn profile(
                     errors.ade_m.push(score.errors.ade_m);
                     errors.fde_m.push(score.errors.fde_m);
                     errors.rmse_m.push(score.errors.rmse_m);
+                    errors.lateral_m.push(score.errors.lateral_m);
                 }
             }
         }
@@ -168,7 +172,7 @@ pub fn compare(a: &Profile, b: &Profile) -> Vec<Row> {
     let mut pairs: Vec<(String, &[f64], &[f64])> = Vec::new();
     for pa in &a.errors {
         if let Some(pb) = b.errors.iter().find(|p| p.label == pa.label) {
-            for m in Metric::ALL {
+            for m in Metric::PAPER {
                 pairs.push((format!("{} {}_m", pa.label, m.name()), pa.of(m), pb.of(m)));
             }
         }
