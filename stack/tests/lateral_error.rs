@@ -3,28 +3,22 @@
 //! small, so the error rises by a larger share than the ADE under an attack on
 //! the ADE, which adds to the larger errors along the road.
 
-use predict::{ConstantVelocity, Metric, Search};
+use detector::DetectorKind;
+use predict::{ConstantVelocity, Metric};
 use sim::NativeBackend;
 use stack::closed_loop::LoopConfig;
 use stack::experiment::{ExperimentConfig, perturbation_plans};
 use stack::monitor::{Monitor, MonitorConfig, Watch};
 use stack::samples::record_frames;
 
+/// The pipeline's settings, with loose kinematic limits on the attack.
 fn experiment_config() -> ExperimentConfig {
-    ExperimentConfig {
-        handover: detector::DetectorKind::Mix,
-        loop_config: LoopConfig::default(),
-        predict_radius_m: 80.0,
-        perturbation_limits: predict::KinematicLimits {
-            speed_mps: 40.0,
-            accel_mps2: 10.0,
-            jerk_mps3: 30.0,
-        },
-        perturbation_search: Search::Gradient { steps: 4 },
-        settle_s: 10.0,
-        score_frames: None,
-        fusion: stack::monitor::Fusion::Max,
-    }
+    let limits = predict::KinematicLimits {
+        speed_mps: 40.0,
+        accel_mps2: 10.0,
+        jerk_mps3: 30.0,
+    };
+    ExperimentConfig::standard(DetectorKind::Mix, LoopConfig::default(), limits, 10.0)
 }
 
 /// The target's mean error in `metric` scored before the onset (40 s) and from
@@ -64,7 +58,7 @@ fn before_and_under_attack(metric: Metric, seeds: std::ops::RangeInclusive<u64>)
 }
 
 #[test]
-fn an_attack_on_the_lateral_error_shows_where_one_on_the_ade_hides() {
+fn an_attack_on_the_lateral_error_raises_it_by_more_than_one_on_the_ade_raises_the_ade() {
     let seeds = 1..=6;
     let (ade_before, ade_after) = before_and_under_attack(Metric::Ade, seeds.clone());
     let (lat_before, lat_after) = before_and_under_attack(Metric::Lateral, seeds);
