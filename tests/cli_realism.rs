@@ -48,6 +48,7 @@ fn a_scenario_beside_recording_files_gives_every_quantity_and_a_figure() {
         "cv ade_m",
         "cv fde_m",
         "cv rmse_m",
+        "cv lateral_m",
         "speed_mps",
         "accel_mps2",
         "jerk_mps3",

@@ -1,7 +1,7 @@
 //! Realism: how a scenario's traffic looks to a predictor beside recorded traffic.
 //!
 //! A [`Profile`] holds, for one source of traffic (seeds of a scenario, or a set of
-//! recordings), the open-loop prediction errors of each predictor (ADE, FDE, RMSE
+//! recordings), the open-loop prediction errors of each predictor (every metric,
 //! of every agent but the ego, as the scenario's perception observes it and
 //! scores it) and the observed motion ([`Kinematics`]). [`compare`] puts two
 //! profiles side by side: quantiles, Kolmogorov–Smirnov statistics and
@@ -166,13 +166,13 @@ pub struct Row {
 }
 
 /// Every quantity of `a` (a scenario) beside `b` (recordings): each predictor's
-/// three errors (predictors matched by label), then speed, acceleration, jerk, gap
+/// errors in every metric (predictors matched by label), then speed, acceleration, jerk, gap
 /// and time headway. Quantities with no sample on either side are left out.
 pub fn compare(a: &Profile, b: &Profile) -> Vec<Row> {
     let mut pairs: Vec<(String, &[f64], &[f64])> = Vec::new();
     for pa in &a.errors {
         if let Some(pb) = b.errors.iter().find(|p| p.label == pa.label) {
-            for m in Metric::PAPER {
+            for m in Metric::ALL {
                 pairs.push((format!("{} {}_m", pa.label, m.name()), pa.of(m), pb.of(m)));
             }
         }
