@@ -96,6 +96,17 @@ fn every_point_runs_with_its_values_and_the_tables_carry_them() {
     );
     assert_eq!(summary.lines().count(), 5);
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    // It opens with what the batch file set apart from the defaults; the swept
+    // takeover time is the groups' own.
+    let opening = md.lines().next().unwrap();
+    assert!(
+        opening.starts_with(
+            "Run settings apart from the defaults: `calibration_hours = 0.5`, \
+             `calibration_runs = 1`, `detectors = [\"mix\", \"single\"]`, `mtfa_frames = 300"
+        ) && opening.contains("`trials = 100`")
+            && !opening.contains("takeover_s"),
+        "{opening}"
+    );
     assert!(
         md.contains("| deviations.0.offset_m=-0.3, takeover_s=1.0 | straight-deceptive |"),
         "{md}"

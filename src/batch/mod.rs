@@ -324,7 +324,8 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
         (Vec::new(), None)
     } else {
         let parameters: Vec<String> = spec.sweep.iter().map(|p| p.name.clone()).collect();
-        match summary::write(out, &parameters, &dirs) {
+        let settings = spec.identity().settings_apart_from_defaults();
+        match summary::write(out, &settings, &parameters, &dirs) {
             Ok(files) => (files, None),
             Err(e) => (Vec::new(), Some(format!("{e:#}"))),
         }

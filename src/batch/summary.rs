@@ -228,12 +228,31 @@ fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
     Ok(csv.into_inner().map_err(|e| e.into_error())?)
 }
 
+/// The opening paragraph of `summary.md`: the run settings the batch file set
+/// apart from their defaults (`key = value`, as in `settings`).
+fn settings_line(settings: &[String]) -> String {
+    if settings.is_empty() {
+        return "Run settings: the defaults (every setting is in batch.json).\n\n".to_owned();
+    }
+    let set: Vec<String> = settings.iter().map(|s| format!("`{s}`")).collect();
+    format!(
+        "Run settings apart from the defaults: {} (every setting is in batch.json).\n\n",
+        set.join(", ")
+    )
+}
+
 /// Writes `summary.csv`, `summary.md` and `runs.csv` from the finished runs
-/// among `dirs`, whose swept parameters are `parameters` (empty without a sweep).
+/// among `dirs`, whose swept parameters are `parameters` (empty without a sweep)
+/// and whose settings apart from the defaults are `settings` (`key = value`).
 ///
 /// # Errors
 /// A result that cannot be read, or a file that cannot be written.
-pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write(
+    out: &Path,
+    settings: &[String],
+    parameters: &[String],
+    dirs: &[PathBuf],
+) -> anyhow::Result<Vec<PathBuf>> {
     let records = read_all(dirs)?;
     let rows: Vec<Row> = records.iter().map(Row::of).collect();
     let csv = summary_csv(parameters, &rows)?;
@@ -252,7 +271,8 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
             .or_default()
             .push(r);
     }
-    let mut md = table_head(
+    let mut md = settings_line(settings);
+    md.push_str(&table_head(
         parameters,
         &[
             "runs",
@@ -263,7 +283,7 @@ pub fn write(out: &Path, parameters: &[String], dirs: &[PathBuf]) -> anyhow::Res
             "collisions monitor / none / oracle",
             "hard brakes monitor / none / oracle",
         ],
-    );
+    ));
     for (key, rs) in &groups {
         md.push_str(&row_start(parameters, key));
         let delays = sorted_delays(rs.iter().copied());

@@ -366,6 +366,27 @@ impl BatchSpec {
 }
 
 impl BatchIdentity {
+    /// The run settings that are not at their defaults, as `key = value` (the
+    /// predictor and the handover detector left out: every group names its own).
+    pub fn settings_apart_from_defaults(&self) -> Vec<String> {
+        let (Ok(toml::Value::Table(set)), Ok(toml::Value::Table(defaults))) = (
+            toml::Value::try_from(&self.settings),
+            toml::Value::try_from(RunOptions::default()),
+        ) else {
+            return Vec::new();
+        };
+        let keys: std::collections::BTreeSet<&String> = set.keys().chain(defaults.keys()).collect();
+        keys.into_iter()
+            .filter(|k| !matches!(k.as_str(), "predictor" | "handover"))
+            .filter_map(|k| match (set.get(k), defaults.get(k)) {
+                (a, b) if a == b => None,
+                (Some(v), _) => Some(format!("{k} = {v}")),
+                // Set to nothing where the default is something.
+                (None, _) => Some(format!("{k} unset")),
+            })
+            .collect()
+    }
+
     /// The names of the fields in which `self` and `other` differ (settings by
     /// their own key), in a stable order.
     pub fn differences(&self, other: &Self) -> Vec<String> {
