@@ -325,7 +325,7 @@ pub fn run_batch(spec: &BatchSpec, out: &Path, how: BatchRun) -> anyhow::Result<
     } else {
         let parameters: Vec<String> = spec.sweep.iter().map(|p| p.name.clone()).collect();
         let settings = spec.identity().settings_apart_from_defaults();
-        match summary::write(out, &settings, &parameters, &dirs) {
+        match summary::write(out, settings.as_deref(), &parameters, &dirs) {
             Ok(files) => (files, None),
             Err(e) => (Vec::new(), Some(format!("{e:#}"))),
         }

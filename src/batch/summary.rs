@@ -229,8 +229,12 @@ fn summary_csv(parameters: &[String], rows: &[Row]) -> anyhow::Result<Vec<u8>> {
 }
 
 /// The opening paragraph of `summary.md`: the run settings the batch file set
-/// apart from their defaults (`key = value`, as in `settings`).
-fn settings_line(settings: &[String]) -> String {
+/// apart from their defaults (`key = value`, as in `settings`; `None` when they
+/// could not be compared).
+fn settings_line(settings: Option<&[String]>) -> String {
+    let Some(settings) = settings else {
+        return "Run settings: in batch.json.\n\n".to_owned();
+    };
     if settings.is_empty() {
         return "Run settings: the defaults (every setting is in batch.json).\n\n".to_owned();
     }
@@ -243,13 +247,14 @@ fn settings_line(settings: &[String]) -> String {
 
 /// Writes `summary.csv`, `summary.md` and `runs.csv` from the finished runs
 /// among `dirs`, whose swept parameters are `parameters` (empty without a sweep)
-/// and whose settings apart from the defaults are `settings` (`key = value`).
+/// and whose settings apart from the defaults are `settings` (`key = value`;
+/// `None` when they could not be compared).
 ///
 /// # Errors
 /// A result that cannot be read, or a file that cannot be written.
 pub fn write(
     out: &Path,
-    settings: &[String],
+    settings: Option<&[String]>,
     parameters: &[String],
     dirs: &[PathBuf],
 ) -> anyhow::Result<Vec<PathBuf>> {

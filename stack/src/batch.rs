@@ -367,13 +367,14 @@ impl BatchSpec {
 
 impl BatchIdentity {
     /// The run settings that are not at their defaults, as `key = value` (the
-    /// predictor and the handover detector left out: every group names its own).
-    pub fn settings_apart_from_defaults(&self) -> Vec<String> {
+    /// predictor and the handover detector left out: every group names its own);
+    /// `None` if the settings cannot be written as TOML to compare them.
+    pub fn settings_apart_from_defaults(&self) -> Option<Vec<String>> {
         let (Ok(toml::Value::Table(set)), Ok(toml::Value::Table(defaults))) = (
             toml::Value::try_from(&self.settings),
             toml::Value::try_from(RunOptions::default()),
         ) else {
-            return Vec::new();
+            return None;
         };
         let keys: std::collections::BTreeSet<&String> = set.keys().chain(defaults.keys()).collect();
         keys.into_iter()
@@ -384,7 +385,8 @@ impl BatchIdentity {
                 // Set to nothing where the default is something.
                 (None, _) => Some(format!("{k} unset")),
             })
-            .collect()
+            .collect::<Vec<_>>()
+            .into()
     }
 
     /// The names of the fields in which `self` and `other` differ (settings by
