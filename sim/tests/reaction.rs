@@ -66,13 +66,19 @@ fn phantom_stop_in(text: &str) -> (f64, f64) {
     braking_and_gap(&mut world, 1, 0)
 }
 
-/// The world of `text` after 5 s, its ego (commanded) braking at 8 m/s² from
-/// then on.
-fn braking_ego(text: &str) -> NativeBackend {
+/// The world of `text` after 5 s.
+fn after_5_s(text: &str) -> NativeBackend {
     let mut world = NativeBackend::from_scenario(&scenario(text)).unwrap();
     for _ in 0..50 {
         world.step().unwrap();
     }
+    world
+}
+
+/// The world of `text` after 5 s, its ego (commanded) braking at 8 m/s² from
+/// then on.
+fn braking_ego(text: &str) -> NativeBackend {
+    let mut world = after_5_s(text);
     world
         .command_ego(EgoCommand::Acceleration { accel_mps2: -8.0 })
         .unwrap();
@@ -156,10 +162,7 @@ fn a_follower_that_sees_the_gap_late_too_answers_a_stop_no_sooner() {
     // follower keeps the gap of the speed-only one to a few centimetres until
     // the ego brakes.
     let gap_before_braking = |lag: &str| {
-        let mut world = NativeBackend::from_scenario(&scenario(&lagging(1.0, lag))).unwrap();
-        for _ in 0..50 {
-            world.step().unwrap();
-        }
+        let world = after_5_s(&lagging(1.0, lag));
         let f = world.frame();
         f.agent(0).unwrap().x_m - f.agent(1).unwrap().x_m
     };

@@ -1,7 +1,7 @@
 //! What the summaries and the batch figure share about a group of runs: its key,
-//! whether any run has what a table shows, its sweep point as a cell, the head and the first cells of a table with a row
-//! per group, the cells of rates and paired comparisons, and the seed of its
-//! bootstrap intervals.
+//! whether any run has what a table shows, its sweep point as a cell, the head
+//! and the first cells of a table with a row per group, the cells of rates and
+//! paired comparisons, and the seed of its bootstrap intervals.
 
 use std::collections::BTreeMap;
 

@@ -73,7 +73,11 @@ impl Braking {
     /// without an onset).
     pub(super) fn before(&self, duration_s: f64) -> (u64, f64) {
         let end_s = self.onset_s.unwrap_or(duration_s).min(duration_s);
-        (self.hard_brakes - self.after_onset, end_s / 3600.0)
+        // A file whose split exceeds its total (edited by hand) counts none.
+        (
+            self.hard_brakes.saturating_sub(self.after_onset),
+            end_s / 3600.0,
+        )
     }
 
     /// Hard brakes at or after the onset, and the hours they came in (none

@@ -167,7 +167,8 @@ pub struct Row {
 
 /// Every quantity of `a` (a scenario) beside `b` (recordings): each predictor's
 /// errors in every metric (predictors matched by label), then speed,
-/// acceleration, jerk, gap and time headway. Quantities with no sample on either side are left out.
+/// acceleration, jerk, gap and time headway. Quantities with no sample on
+/// either side are left out.
 pub fn compare(a: &Profile, b: &Profile) -> Vec<Row> {
     let mut pairs: Vec<(String, &[f64], &[f64])> = Vec::new();
     for pa in &a.errors {
