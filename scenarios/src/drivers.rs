@@ -1,9 +1,10 @@
 //! `[traffic.driver]`: the driver population. Each IDM and MOBIL parameter is one
 //! value for every driver or a [`Spread`] drawn per driver; the lane-change
 //! duration is drawn per manoeuvre; a small random acceleration (AR(1) in time)
-//! stands for what car-following models leave out.
+//! stands for what car-following models leave out; drivers may look away from
+//! the road now and then ([`Glances`]).
 
-use crate::check::{Check, non_negative, one_of, positive};
+use crate::check::{Check, non_negative, one_of, positive, required};
 use crate::spec::DriverSpec;
 use crate::spread::Spread;
 
@@ -58,6 +59,24 @@ impl ReactionLag {
     }
 }
 
+/// Glances away from the road (at the mirrors, the radio, a phone): while one
+/// lasts, the driver acts on the car ahead as it saw it when it looked away,
+/// carried forward by the approach rate it saw then, as a driver with that long
+/// a reaction time and [`ReactionLag::GapAndSpeed`] would. A driver looks away
+/// only while it does not brake; stop lines and yields are seen regardless. The
+/// native simulator only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Glances {
+    /// Mean time between the end of one glance and the next one's being due
+    /// (exponential); a due glance waits until the driver does not brake.
+    pub interval_s: f64,
+    /// Duration of each glance, drawn per glance, at most [`MAX_GLANCE_S`].
+    pub duration_s: Spread,
+}
+
+/// The longest glance away a scenario may give its drivers.
+pub const MAX_GLANCE_S: f64 = 3.0;
+
 /// The driver population of a scenario's background traffic.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriverModel {
@@ -81,6 +100,8 @@ pub struct DriverModel {
     pub reaction_s: Spread,
     /// What the reaction time delays.
     pub reaction_lag: ReactionLag,
+    /// Glances away from the road (`None`: drivers always watch it).
+    pub glances: Option<Glances>,
     /// Standard deviation of the random acceleration added to every background
     /// driver's (0: none).
     pub accel_noise_mps2: f64,
@@ -173,6 +194,7 @@ pub(crate) fn drivers(d: &DriverSpec) -> Check<DriverModel> {
             )?,
             None => ReactionLag::Speed,
         },
+        glances: glances(d)?,
         accel_noise_mps2: non_negative(
             "traffic.driver.accel_noise_mps2",
             d.accel_noise_mps2.unwrap_or(0.0),
@@ -182,4 +204,23 @@ pub(crate) fn drivers(d: &DriverSpec) -> Check<DriverModel> {
             d.accel_noise_s.unwrap_or(1.0),
         )?,
     })
+}
+
+/// Validates `glance_interval_s` and `glance_s`, which come together.
+fn glances(d: &DriverSpec) -> Check<Option<Glances>> {
+    let what = "glances away from the road";
+    match (d.glance_interval_s, d.glance_s) {
+        (None, None) => Ok(None),
+        (interval, duration) => Ok(Some(Glances {
+            interval_s: positive(
+                "traffic.driver.glance_interval_s",
+                required("traffic.driver.glance_interval_s", interval, what)?,
+            )?,
+            duration_s: required("traffic.driver.glance_s", duration, what)?.within(
+                "traffic.driver.glance_s",
+                f64::MIN_POSITIVE,
+                MAX_GLANCE_S,
+            )?,
+        })),
+    }
 }

@@ -72,7 +72,7 @@ mod validate_agents;
 mod validate_backend;
 mod validate_replay;
 
-pub use drivers::{DriverModel, DriverParams, MAX_REACTION_S, ReactionLag};
+pub use drivers::{DriverModel, DriverParams, Glances, MAX_GLANCE_S, MAX_REACTION_S, ReactionLag};
 pub use error::{Invalid, ScenarioError};
 pub use library::{BUILTINS, Builtin, ScenarioText, builtin, resolve, resolve_with, text_of};
 pub use perception::{Perception, ScoreAgainst};

@@ -244,6 +244,10 @@ pub struct DriverSpec {
     pub reaction_s: Option<Spread>,
     /// What the reaction time delays: `speed` or `gap-and-speed`.
     pub reaction_lag: Option<String>,
+    /// Mean time between glances away from the road.
+    pub glance_interval_s: Option<f64>,
+    /// Duration of a glance away, drawn per glance.
+    pub glance_s: Option<Spread>,
     /// Standard deviation of the random acceleration.
     pub accel_noise_mps2: Option<f64>,
     /// Correlation time of the random acceleration.

@@ -88,21 +88,28 @@ impl World {
     /// Vehicle `j`, `gap_m` ahead of vehicle `by` now, as the driver of `by`
     /// sees it, one reaction time of that driver late: its speed then, and the
     /// gap now ([`ReactionLag::Speed`]) or the gap then carried forward by the
-    /// approach rate seen then ([`ReactionLag::GapAndSpeed`]).
+    /// approach rate seen then ([`ReactionLag::GapAndSpeed`]). While the driver
+    /// looks away ([`scenarios::Glances`]), as it saw it when it looked away (or
+    /// one reaction time ago, if that is longer), the gap carried forward.
     pub(crate) fn seen(&self, j: usize, by: usize, gap_m: f64) -> Leader {
         let (leader, observer) = (&self.vehicles[j], &self.vehicles[by]);
-        let steps = if observer.id == EGO_ID {
+        let reaction = if observer.id == EGO_ID {
             reaction_steps(observer.reaction_s(self.ego_command), self.step_s)
         } else {
             observer.reaction_steps
         };
-        let Some(steps) = steps else {
-            return Leader {
-                gap_m,
-                speed_mps: leader.speed_mps,
-            };
+        let glance = observer.glance.steps_away(self.step);
+        let (steps, lag) = match (reaction, glance) {
+            (None, None) => {
+                return Leader {
+                    gap_m,
+                    speed_mps: leader.speed_mps,
+                };
+            }
+            (Some(r), None) => (r, self.traffic.drivers.reaction_lag),
+            (r, Some(g)) => (r.map_or(g, |r| r.max(g)), ReactionLag::GapAndSpeed),
         };
-        match self.traffic.drivers.reaction_lag {
+        match lag {
             ReactionLag::Speed => Leader {
                 gap_m,
                 speed_mps: leader.speed_steps_ago(steps),
@@ -239,6 +246,18 @@ impl World {
     pub(crate) fn decision_distance_m(&self, i: usize) -> f64 {
         let v = &self.vehicles[i];
         v.speed_mps * v.speed_mps / (2.0 * v.driver.comfort_decel_mps2) + v.speed_mps + 5.0
+    }
+
+    /// Starts and ends the drivers' glances away from the road at this step
+    /// ([`GlanceSchedule::update`](super::glance::GlanceSchedule::update)).
+    pub(crate) fn update_glances(&mut self) {
+        let (t, step) = (self.time_s(), self.step);
+        let Some(schedule) = self.glances.as_mut() else {
+            return;
+        };
+        for v in &mut self.vehicles {
+            schedule.update(&mut v.glance, v.accel_mps2, t, step);
+        }
     }
 
     /// Computes every vehicle's acceleration for this step from the current state.

@@ -6,6 +6,7 @@
 //! seed give bit-identical frames.
 
 mod follow;
+mod glance;
 mod inflow;
 mod lane_change;
 mod populate;
@@ -24,6 +25,7 @@ use crate::backend::{BackendError, EgoCommand, JunctionAhead, TrafficBackend};
 use crate::frame::{AgentId, Frame, LaneId, Size};
 use crate::geometry::Vec2;
 use crate::network::Network;
+use glance::GlanceSchedule;
 use reorder::Reorder;
 pub use world::NativeStats;
 use world::World;
@@ -119,7 +121,9 @@ impl TrafficBackend for NativeBackend {
             inflow_rate_per_s: 0.0,
             next_id: simulated.first_background_id(),
             ego_command: EgoCommand::Auto,
-            reaction: simulated.traffic.drivers.reaction_s != Spread::Fixed(0.0),
+            reaction: simulated.traffic.drivers.reaction_s != Spread::Fixed(0.0)
+                || simulated.traffic.drivers.glances.is_some(),
+            glances: GlanceSchedule::new(simulated.traffic.drivers.glances, scenario.seed()),
             frame: OnceCell::new(),
             spare_agents: Cell::default(),
             stats: NativeStats::default(),

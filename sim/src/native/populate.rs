@@ -9,6 +9,7 @@ use rand_distr::{Exp1, StandardNormal};
 use scenarios::{Arm, Placement, Simulated, Turn};
 
 use super::follow::{STOP_MARGIN_M, reaction_steps};
+use super::glance::Glance;
 use super::inflow::{Arrival, Inflow};
 use super::vehicle::{History, Vehicle};
 use super::world::World;
@@ -133,6 +134,10 @@ impl World {
             braking_scale: braking_scale(&a.driver),
             reaction_steps: reaction_steps(a.driver.reaction_s, self.step_s),
             noise_mps2: 0.0,
+            glance: match self.glances.as_mut() {
+                Some(schedule) => schedule.first(id, self.step as f64 * self.step_s),
+                None => Glance::NEVER,
+            },
             history: History::default(),
             travelled_m: 0.0,
             lane_change: None,

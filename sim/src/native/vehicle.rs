@@ -2,6 +2,7 @@
 
 use scenarios::{DriverParams, Turn};
 
+use super::glance::Glance;
 use crate::frame::AgentId;
 use crate::geometry::smoothstep;
 use crate::network::LaneIndex;
@@ -65,9 +66,10 @@ pub(crate) enum YieldKind {
     OfUnbidden,
 }
 
-/// How many past states a vehicle keeps for followers that see it late.
+/// How many past states a vehicle keeps for followers that see it late (or
+/// look away).
 pub(crate) fn history_len(step_s: f64) -> usize {
-    (scenarios::MAX_REACTION_S / step_s).ceil() as usize + 1
+    (scenarios::MAX_REACTION_S.max(scenarios::MAX_GLANCE_S) / step_s).ceil() as usize + 1
 }
 
 /// A vehicle at the end of a past step: what a driver who sees it late sees.
@@ -152,6 +154,8 @@ pub(crate) struct Vehicle {
     pub reaction_steps: Option<usize>,
     /// The driver's random acceleration now (AR(1) in time).
     pub noise_mps2: f64,
+    /// When the driver looks away from the road.
+    pub glance: Glance,
     /// No discretionary lane change before this time.
     pub calm_until_s: f64,
     /// The driver's IDM and MOBIL parameters.

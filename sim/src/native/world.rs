@@ -7,6 +7,7 @@ use std::cell::{Cell, OnceCell};
 use rand_pcg::Pcg64;
 use scenarios::{Deviation, DeviationKind, DriverParams, EGO_ID, Side, Traffic};
 
+use super::glance::GlanceSchedule;
 use super::inflow::Inflow;
 use super::reorder::Reorder;
 use super::vehicle::{Ramp, Vehicle};
@@ -57,8 +58,11 @@ pub(crate) struct World {
     pub(super) inflow_rate_per_s: f64,
     pub(super) next_id: AgentId,
     pub(super) ego_command: EgoCommand,
-    /// Whether any driver sees its leader late (vehicles then keep past speeds).
+    /// Whether any driver sees its leader late or looks away (vehicles then
+    /// keep past speeds).
     pub(super) reaction: bool,
+    /// When drivers look away from the road (`None`: never).
+    pub(super) glances: Option<GlanceSchedule>,
     /// The frame of the current step, built when first asked for
     /// ([`World::frame`]): stepping without looking skips it.
     pub(super) frame: OnceCell<Frame>,
@@ -163,6 +167,7 @@ impl World {
         if self.junction {
             self.right_of_way();
         }
+        self.update_glances();
         self.accelerations();
         self.lane_changes();
         self.integrate();
