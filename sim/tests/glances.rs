@@ -5,45 +5,15 @@
 mod support;
 
 use sim::{EgoCommand, NativeBackend, TrafficBackend};
-use support::scenario;
+use support::{ego_and_follower_with, scenario};
 
 /// A single-lane road with the ego at 15 m/s and one placed follower 25 m
 /// behind (headway 1 s, reaction time 1 s, seed `seed`), whose driver glances
 /// away as `glances` says (lines of `[traffic.driver]`, or none).
 fn ego_and_follower(seed: u64, glances: &str) -> String {
-    format!(
-        r#"
-[scenario]
-name = "follower"
-description = "a follower behind the ego"
-seed = {seed}
-duration_s = 60.0
-[sampling]
-preset = "apolloscape"
-[road]
-layout = "straight"
-lanes = 1
-length_m = 2000.0
-[traffic]
-vehicles = 0
-[traffic.driver]
-time_headway_s = 1.0
-reaction_s = 1.0
-{glances}
-[ego]
-lane = 0
-position_m = 200.0
-speed_mps = 15.0
-desired_speed_mps = 15.0
-[[agents]]
-id = 1
-lane = 0
-position_m = 175.0
-speed_mps = 15.0
-desired_speed_mps = 15.0
-[monitor]
-target = 1
-"#
+    ego_and_follower_with(
+        seed,
+        &format!("time_headway_s = 1.0\nreaction_s = 1.0\n{glances}"),
     )
 }
 

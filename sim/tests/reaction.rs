@@ -6,7 +6,7 @@
 mod support;
 
 use sim::{EgoCommand, NativeBackend, TrafficBackend};
-use support::{assert_no_collisions, scenario};
+use support::{assert_no_collisions, ego_and_follower_with, scenario};
 
 /// A single-lane road with the ego at 15 m/s and one placed follower 25 m behind,
 /// whose driver has the reaction time `reaction_s` and sees the leader's speed
@@ -18,39 +18,9 @@ fn ego_and_follower(reaction_s: f64) -> String {
 /// [`ego_and_follower`] with the reaction time delaying `lag` (a
 /// `reaction_lag`).
 fn lagging(reaction_s: f64, lag: &str) -> String {
-    format!(
-        r#"
-[scenario]
-name = "follower"
-description = "a follower behind the ego"
-seed = 3
-duration_s = 60.0
-[sampling]
-preset = "apolloscape"
-[road]
-layout = "straight"
-lanes = 1
-length_m = 2000.0
-[traffic]
-vehicles = 0
-[traffic.driver]
-time_headway_s = 1.0
-reaction_s = {reaction_s}
-reaction_lag = "{lag}"
-[ego]
-lane = 0
-position_m = 200.0
-speed_mps = 15.0
-desired_speed_mps = 15.0
-[[agents]]
-id = 1
-lane = 0
-position_m = 175.0
-speed_mps = 15.0
-desired_speed_mps = 15.0
-[monitor]
-target = 1
-"#
+    ego_and_follower_with(
+        3,
+        &format!("time_headway_s = 1.0\nreaction_s = {reaction_s}\nreaction_lag = \"{lag}\""),
     )
 }
 

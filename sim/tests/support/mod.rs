@@ -14,6 +14,44 @@ pub fn scenario(text: &str) -> Scenario {
     Scenario::from_toml_str(text, "test").unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// A single-lane road with the ego at 15 m/s and one placed follower, agent 1,
+/// 25 m behind it at the same speed; seed `seed`, and `driver` (lines of TOML)
+/// in its `[traffic.driver]` table.
+pub fn ego_and_follower_with(seed: u64, driver: &str) -> String {
+    format!(
+        r#"
+[scenario]
+name = "follower"
+description = "a follower behind the ego"
+seed = {seed}
+duration_s = 60.0
+[sampling]
+preset = "apolloscape"
+[road]
+layout = "straight"
+lanes = 1
+length_m = 2000.0
+[traffic]
+vehicles = 0
+[traffic.driver]
+{driver}
+[ego]
+lane = 0
+position_m = 200.0
+speed_mps = 15.0
+desired_speed_mps = 15.0
+[[agents]]
+id = 1
+lane = 0
+position_m = 175.0
+speed_mps = 15.0
+desired_speed_mps = 15.0
+[monitor]
+target = 1
+"#
+    )
+}
+
 /// The corners of a body.
 type Corners = [(f64, f64); 4];
 
