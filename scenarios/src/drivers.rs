@@ -62,9 +62,10 @@ impl ReactionLag {
 /// Glances away from the road (at the mirrors, the radio, a phone): while one
 /// lasts, the driver acts on the car ahead as it saw it when it looked away,
 /// carried forward by the approach rate it saw then, as a driver with that long
-/// a reaction time and [`ReactionLag::GapAndSpeed`] would. A driver looks away
-/// only while it does not brake; stop lines and yields are seen regardless. The
-/// native simulator only.
+/// a reaction time and [`ReactionLag::GapAndSpeed`] would (a car that cut in
+/// meanwhile is seen where it was then). A driver looks away only while it does
+/// not brake; stop lines and yields are seen regardless. The native simulator
+/// only.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Glances {
     /// Mean time between the end of one glance and the next one's being due
