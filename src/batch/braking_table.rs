@@ -1,9 +1,10 @@
 //! The hard-braking table of `summary.md`: per group of closed-loop runs, how
 //! often the ego braked hard before the onset (in the runs without a handover)
 //! and after it under each policy, per hour of driving. A rate after the onset
-//! above the one before it is braking that the OOD brings; the same rate on
-//! both sides is the automated driver's own, which a handover removes whatever
-//! the scene.
+//! above the one before it may be the traffic's as much as the OOD's; for a
+//! deviation, the same seeds with the deviation made void tell them apart
+//! (`docs/performance.md#hard-braking`). What a handover removes beyond that is the automated driver's own
+//! braking, whatever the scene.
 
 use std::collections::BTreeMap;
 
@@ -23,8 +24,10 @@ pub(super) fn braking_table(
          Poisson 95 % interval, the hard brakes and the hours): before the onset in the \
          runs without a handover (every policy drives the same until a handover), and \
          after it under the monitor's handover, none and the oracle's. A rate after the \
-         onset above the one before it is braking the OOD brings; without it, what a \
-         handover saves is the automated driver's own braking, whatever the scene.\n\n",
+         onset above the one before it may be the traffic's as much as the OOD's, since \
+         the traffic of a run changes as it goes; for a deviation, the same seeds with the \
+         deviation made void tell them apart. Beyond the OOD's, what a handover saves is \
+         the automated driver's own braking, whatever the scene.\n\n",
     );
     md.push_str(&table_head(
         parameters,
