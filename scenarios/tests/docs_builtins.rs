@@ -1,0 +1,33 @@
+//! The built-ins as the docs show them: `docs/formats.md` prints one in full and
+//! lists them all, as `oodwatch scenarios list` does; both must stay the files
+//! the binary ships.
+
+use std::path::Path;
+
+use scenarios::{BUILTINS, builtin};
+
+fn formats_md() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/formats.md");
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn the_built_in_shown_in_full_is_the_shipped_file() {
+    let md = formats_md();
+    let start = md
+        .find("```toml\n# A subtle behavioural")
+        .expect("formats.md shows straight-deceptive in a toml block")
+        + "```toml\n".len();
+    let end = start + md[start..].find("```").expect("the block ends");
+    assert_eq!(&md[start..end], builtin("straight-deceptive").unwrap().toml);
+}
+
+#[test]
+fn the_listing_names_every_built_in_with_its_description() {
+    let md = formats_md();
+    for b in BUILTINS {
+        let s = b.load().unwrap();
+        let line = format!("{:<24} {}", s.name(), s.description());
+        assert!(md.lines().any(|l| l == line), "formats.md lacks `{line}`");
+    }
+}
