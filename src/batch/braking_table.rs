@@ -3,8 +3,8 @@
 //! and after it under each policy, per hour of driving. A rate after the onset
 //! above the one before it may be the traffic's as much as the OOD's; for a
 //! deviation, the same seeds with the deviation made void tell them apart
-//! (`docs/performance.md#hard-braking`). What a handover removes beyond that is the automated driver's own
-//! braking, whatever the scene.
+//! (`docs/performance.md#hard-braking`). What a handover removes beyond that
+//! is the automated driver's own braking, whatever the scene.
 
 use std::collections::BTreeMap;
 
