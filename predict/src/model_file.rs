@@ -40,7 +40,8 @@ impl SavedModel {
         }
     }
 
-    /// Writes the model to `path`, with a note of what it was trained on.
+    /// Writes the model to `path` (creating its folder if missing), with a note
+    /// of what it was trained on.
     ///
     /// # Errors
     /// [`PredictError::ModelFile`] when the file cannot be written.
@@ -56,6 +57,9 @@ impl SavedModel {
             model: self.clone(),
         };
         let text = serde_json::to_string(&env).map_err(|e| err(e.to_string()))?;
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| err(format!("creating its folder: {e}")))?;
+        }
         let tmp = path.with_extension("tmp");
         std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
         std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))

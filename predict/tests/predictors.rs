@@ -159,6 +159,11 @@ fn model_files_round_trip_and_refuse_other_versions() {
     let (loaded, note) = SavedModel::load(&path).unwrap();
     assert_eq!(loaded, SavedModel::Ridge(ridge.clone()));
     assert_eq!(note, "straight-id seed 6");
+    // Into a folder that does not exist yet: it is made.
+    let nested = dir.join("new-folder").join("ridge.json");
+    let _ = std::fs::remove_dir_all(dir.join("new-folder"));
+    SavedModel::Ridge(ridge.clone()).save(&nested, "x").unwrap();
+    assert_eq!(SavedModel::load(&nested).unwrap().0, loaded);
     let one = id_data(1, 9);
     let h = &one.samples()[0].history;
     assert_eq!(

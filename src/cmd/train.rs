@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use predict::{ConstantVelocity, Gru, GruOptions, Ridge, SavedModel};
 
@@ -53,6 +53,12 @@ pub struct TrainArgs {
 pub fn execute(args: TrainArgs) -> anyhow::Result<()> {
     if args.runs == Some(0) {
         bail!("--runs must be at least 1");
+    }
+    // The model's folder first, so that a path that cannot be written fails
+    // before the training, not after it.
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the folder of {}", args.out.display()))?;
     }
     let scenario = stack::sources::resolve(&args.scenario)?;
     let set = scenario.recording_set().map(|s| s.recordings.len() as u64);
