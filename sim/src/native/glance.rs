@@ -14,7 +14,7 @@ use crate::frame::AgentId;
 
 /// A driver braking harder than this keeps its eyes on the road: a glance that
 /// falls due then waits.
-pub(crate) const GLANCE_MAX_DECEL_MPS2: f64 = 1.0;
+const GLANCE_MAX_DECEL_MPS2: f64 = 1.0;
 
 /// Mixed into the scenario's seed for the glances' own random stream.
 const GLANCE_STREAM: u64 = 0x9e37_79b9_7f4a_7c15;

@@ -119,6 +119,7 @@ impl World {
         speed_mps: f64,
         a: &Arrival,
     ) -> Vehicle {
+        let now_s = self.time_s();
         Vehicle {
             id,
             lane,
@@ -135,7 +136,7 @@ impl World {
             reaction_steps: reaction_steps(a.driver.reaction_s, self.step_s),
             noise_mps2: 0.0,
             glance: match self.glances.as_mut() {
-                Some(schedule) => schedule.first(id, self.step as f64 * self.step_s),
+                Some(schedule) => schedule.first(id, now_s),
                 None => Glance::NEVER,
             },
             history: History::default(),
