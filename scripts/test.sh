@@ -29,8 +29,10 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 phase "lean build (no default features)"
 # Without the python and rerun features: no libpython, and a demo without its
 # recording. Built before `cargo test`, whose build of the full binary comes last.
+# In the test profile (optimised, as every test build): its demo then takes
+# seconds instead of minutes, and the end-to-end tests below reuse its crates.
 target_dir="${CARGO_TARGET_DIR:-target}"
-cargo build --no-default-features --bin oodwatch
+cargo build --profile test --no-default-features --bin oodwatch
 lean="$target_dir/oodwatch-lean"
 cp "$target_dir/debug/oodwatch" "$lean"
 if ldd "$lean" | grep -i python; then
